@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(hullcap VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HULLCAP_BUILD_TESTS "Build the unit tests" ON)
+option(HULLCAP_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(HULLCAP_WITH_MPI "Build the distributed (MPI) processing path" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(HullcapToolchain)
+include(HullcapDependencies)
+include(HullcapModule)
+
+# Layers, bottom to top (docs/architecture.md): a module may only use those above it in this list.
+add_subdirectory(rigs)
+add_subdirectory(sim)
+add_subdirectory(capture)
+add_subdirectory(carve)
+add_subdirectory(skeleton)
+add_subdirectory(icp)
+add_subdirectory(studio_app)
+
+if(HULLCAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HULLCAP_BUILD_BENCHMARKS)
+  add_subdirectory(tests/bench)
+endif()

@@ -1,0 +1,1 @@
+# The capture module (see docs/architecture.md).

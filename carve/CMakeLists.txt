@@ -1,0 +1,1 @@
+# The carve module (see docs/architecture.md).

@@ -1,0 +1,28 @@
+# Every package of the design card, found once here. Targets link only what they use;
+# heavy ones (PCL, VTK, Aravis) are PRIVATE to the few libraries that need them.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco ximgproc)
+find_package(flann CONFIG REQUIRED)
+find_package(nanoflann CONFIG REQUIRED)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io kdtree search registration filters features)
+find_package(OpenMesh CONFIG REQUIRED)
+find_package(VTK REQUIRED COMPONENTS
+  CommonCore CommonDataModel FiltersCore FiltersGeneral ImagingCore IOPLY IOGeometry IOImage
+  RenderingCore RenderingOpenGL2 InteractionStyle RenderingFreeType RenderingAnnotation
+  ChartsCore ViewsContext2D RenderingContextOpenGL2)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+find_package(Ceres REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+if(HULLCAP_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
+if(HULLCAP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(HULLCAP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,21 @@
+# hullcap_add_module(NAME <name> SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...)
+# A module is one folder and one static library `hullcap_<name>`. Its public headers are the
+# .h files in the folder; they are included as "<folder>/<file>.h" from the repository root.
+function(hullcap_add_module)
+  cmake_parse_arguments(M "" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(hullcap_${M_NAME} STATIC ${M_SOURCES})
+  target_include_directories(hullcap_${M_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(hullcap_${M_NAME} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
+endfunction()
+
+# hullcap_add_test(<name> SOURCES ... DEPS ...): a GoogleTest executable registered with ctest.
+function(hullcap_add_test NAME)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${NAME} ${T_SOURCES})
+  target_link_libraries(${NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main)
+  include(GoogleTest)
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  gtest_discover_tests(${NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+endfunction()

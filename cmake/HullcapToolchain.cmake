@@ -1,0 +1,12 @@
+# Build speed on small machines: ccache when present, lld when the compiler accepts it.
+find_program(HULLCAP_CCACHE ccache)
+if(HULLCAP_CCACHE)
+  set(CMAKE_C_COMPILER_LAUNCHER ${HULLCAP_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HULLCAP_CCACHE})
+endif()
+include(CheckLinkerFlag)
+check_linker_flag(CXX "-fuse-ld=lld" HULLCAP_HAVE_LLD)
+if(HULLCAP_HAVE_LLD)
+  add_link_options("-fuse-ld=lld")
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)

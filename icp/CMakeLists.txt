@@ -1,0 +1,1 @@
+# The icp module (see docs/architecture.md).

@@ -1,0 +1,1 @@
+# The sim module (see docs/architecture.md).

@@ -1,0 +1,1 @@
+# The skeleton module (see docs/architecture.md).

@@ -1,0 +1,51 @@
+// hullcap rig ring|check: make a ring rig, or validate a rig file and show what each camera sees.
+#include "studio_app/commands.h"
+
+#include "rigs/ring_rig.h"
+#include "rigs/rig_io.h"
+
+#include <cstdio>
+#include <iostream>
+
+namespace hullcap::app {
+
+void RegisterRigCommand(CLI::App& app) {
+  CLI::App* rig = app.add_subcommand("rig", "Make or check camera rig files");
+  rig->require_subcommand(1);
+
+  auto* ring = rig->add_subcommand("ring", "Write a rig of cameras on rings around the capture volume");
+  auto opts = std::make_shared<RingRigOptions>();
+  auto out = std::make_shared<std::string>();
+  ring->add_option("--out", *out, "Rig file to write")->required();
+  ring->add_option("--name", opts->name, "Rig name")->capture_default_str();
+  ring->add_option("--width", opts->width, "Image width in pixels")->capture_default_str();
+  ring->add_option("--height", opts->height, "Image height in pixels")->capture_default_str();
+  ring->add_option("--radius", opts->radius, "Ring radius in metres")->capture_default_str();
+  ring->add_option("--per-ring", opts->cameras_per_ring, "Cameras per ring")->capture_default_str();
+  ring->add_option("--heights", opts->ring_heights, "Ring heights in metres")->capture_default_str();
+  ring->callback([opts, out] {
+    const Rig r = MakeRingRig(*opts);
+    SaveRig(r, *out);
+    std::cout << "wrote " << *out << ": " << r.CameraCount() << " cameras, " << r.cameras[0].width << "x"
+              << r.cameras[0].height << "\n";
+  });
+
+  auto* check = rig->add_subcommand("check", "Validate a rig file and report what each camera sees");
+  auto file = std::make_shared<std::string>();
+  check->add_option("rig", *file, "Rig file")->required();
+  check->callback([file] {
+    const Rig r = LoadRig(*file);
+    std::cout << "rig '" << r.name << "': " << r.CameraCount() << " cameras, valid\n";
+    int partial = 0;
+    for (const Camera& c : r.cameras) {
+      const double f = VisibleVolumeFraction(c, r.capture_volume, 11);
+      const Eigen::Vector3d C = c.Centre();
+      std::printf("  %-8s %-12s %dx%d  f=%.1f px  centre=(%.2f, %.2f, %.2f) m  sees %.1f%% of the volume\n",
+                  c.name.c_str(), c.serial.c_str(), c.width, c.height, c.fx(), C.x(), C.y(), C.z(), 100.0 * f);
+      if (f < 1.0) ++partial;
+    }
+    if (partial) std::cout << partial << " camera(s) do not see the whole capture volume\n";
+  });
+}
+
+}  // namespace hullcap::app

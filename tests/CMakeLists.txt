@@ -1,0 +1,6 @@
+# Unit tests mirror the module folders: tests/<module>/<subject>_test.cpp.
+foreach(module rigs sim capture carve skeleton icp studio_app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
