@@ -9,7 +9,8 @@
 
 namespace hullcap::app {
 
-void RegisterDemoCommand(CLI::App& app) {
+namespace {
+void AddDemoCommand(CLI::App& app) {
   auto* demo = app.add_subcommand("demo", "Run the simulated 16-camera studio end to end");
   auto out = std::make_shared<std::string>("hullcap_demo");
   demo->add_option("--out", *out, "Output folder")->capture_default_str();
@@ -28,5 +29,9 @@ void RegisterDemoCommand(CLI::App& app) {
               << " see the whole capture volume\n";
   });
 }
+
+}  // namespace
+
+HULLCAP_COMMAND(demo, AddDemoCommand);
 
 }  // namespace hullcap::app

@@ -9,7 +9,8 @@
 
 namespace hullcap::app {
 
-void RegisterRigCommand(CLI::App& app) {
+namespace {
+void AddRigCommand(CLI::App& app) {
   CLI::App* rig = app.add_subcommand("rig", "Make or check camera rig files");
   rig->require_subcommand(1);
 
@@ -47,5 +48,9 @@ void RegisterRigCommand(CLI::App& app) {
     if (partial) std::cout << partial << " camera(s) do not see the whole capture volume\n";
   });
 }
+
+}  // namespace
+
+HULLCAP_COMMAND(rig, AddRigCommand);
 
 }  // namespace hullcap::app

@@ -2,14 +2,23 @@
 
 #include "rigs/input_error.h"
 
+#include <algorithm>
 #include <iostream>
+
+namespace hullcap::app {
+std::vector<CommandRegistration>& CommandRegistry() {
+  static std::vector<CommandRegistration> registry;
+  return registry;
+}
+}  // namespace hullcap::app
 
 int main(int argc, char** argv) {
   CLI::App app{"hullcap - markerless volumetric capture studio"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hullcap 0.1.0");
-  hullcap::app::RegisterRigCommand(app);
-  hullcap::app::RegisterDemoCommand(app);
+  auto commands = hullcap::app::CommandRegistry();
+  std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  for (const auto& c : commands) c.add(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
