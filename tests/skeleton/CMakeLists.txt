@@ -1,0 +1,13 @@
+# One test executable per *_test.cpp in this folder.
+file(GLOB HULLCAP_SKELETON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${HULLCAP_SKELETON_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  set(deps hullcap_skeleton)
+  if(TARGET hullcap_sim)
+    list(APPEND deps hullcap_sim)
+  endif()
+  if(TARGET hullcap_carve)
+    list(APPEND deps hullcap_carve)
+  endif()
+  hullcap_add_test(skeleton_${name} SOURCES ${src} DEPS ${deps})
+endforeach()
