@@ -8,7 +8,7 @@ find_package(nanoflann CONFIG REQUIRED)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io kdtree search registration filters features)
 find_package(OpenMesh CONFIG REQUIRED)
 find_package(VTK REQUIRED COMPONENTS
-  CommonCore CommonDataModel FiltersCore FiltersGeneral ImagingCore IOPLY IOGeometry IOImage
+  CommonCore CommonDataModel CommonColor FiltersCore FiltersGeneral FiltersSources ImagingCore IOPLY IOGeometry IOImage
   RenderingCore RenderingOpenGL2 InteractionStyle RenderingFreeType RenderingAnnotation
   ChartsCore ViewsContext2D RenderingContextOpenGL2)
 find_package(PkgConfig REQUIRED)

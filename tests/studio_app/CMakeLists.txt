@@ -1,0 +1,1 @@
+hullcap_add_test(report_test SOURCES report_test.cpp DEPS hullcap_report opencv_imgcodecs)
