@@ -1,4 +1,5 @@
 add_subdirectory(report)
+add_subdirectory(export)
 
 # The hullcap executable: main.cpp plus one cmd_<name>.cpp per subcommand (each registers itself).
 file(GLOB HULLCAP_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)

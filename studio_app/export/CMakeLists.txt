@@ -1,0 +1,4 @@
+# Export of tracked motion for animation: BVH, CSV, JSON (plain types in, files out).
+add_library(hullcap_export STATIC animation_clip.cpp bvh_writer.cpp motion_tables.cpp)
+target_include_directories(hullcap_export PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hullcap_export PUBLIC hullcap_rigs Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
