@@ -10,11 +10,12 @@ PACKAGES=(
   libpcl-dev libflann-dev libnanoflann-dev
   libopenmesh-dev libvtk9-dev
   libaravis-dev aravis-tools
-  libceres-dev
+  libceres-dev libtomlplusplus-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   libopenmpi-dev openmpi-bin
   xvfb xauth
+  blender
   iproute2 util-linux
 )
 

@@ -1,2 +1,3 @@
 hullcap_add_test(report_test SOURCES report_test.cpp DEPS hullcap_report opencv_imgcodecs)
 hullcap_add_test(bvh_export_test SOURCES bvh_export_test.cpp DEPS hullcap_export)
+hullcap_add_test(blender_bvh_test SOURCES blender_bvh_test.cpp DEPS hullcap_export)
