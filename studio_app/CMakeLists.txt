@@ -1,5 +1,8 @@
 add_subdirectory(report)
 add_subdirectory(export)
+if(HULLCAP_WITH_MPI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/distributed/CMakeLists.txt)
+  add_subdirectory(distributed)
+endif()
 
 # The hullcap executable: main.cpp plus one cmd_<name>.cpp per subcommand (each registers itself).
 file(GLOB HULLCAP_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
