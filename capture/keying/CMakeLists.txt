@@ -1,0 +1,5 @@
+# Chroma keying of the blue-screen studio (docs/keying.md): library hullcap_keying.
+hullcap_add_module(NAME keying
+  SOURCES keyer_options.cpp clean_plate_stats.cpp chroma_key.cpp keyer_model.cpp mask_cleanup.cpp key_frame.cpp
+  PUBLIC_DEPS hullcap_rigs opencv_core
+  PRIVATE_DEPS TBB::tbb opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

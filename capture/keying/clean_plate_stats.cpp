@@ -1,0 +1,73 @@
+#include "capture/keying/clean_plate_stats.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+namespace hullcap::keying {
+
+CleanPlateAccumulator::CleanPlateAccumulator(std::string camera, int width, int height)
+    : camera_(std::move(camera)), width_(width), height_(height),
+      sum_(std::size_t(width) * height * 3, 0.0), sum_sq_(std::size_t(width) * height * 3, 0.0) {}
+
+bool CleanPlateAccumulator::Add(const cv::Mat& bgr) {
+  const int k = offered_++;
+  const std::string what = "camera " + camera_ + ", clean-plate frame " + std::to_string(k) + ": ";
+  if (bgr.empty()) {
+    warnings_.push_back(what + "missing or unreadable; skipped");
+    return false;
+  }
+  if (bgr.type() != CV_8UC3) {
+    warnings_.push_back(what + "not an 8-bit colour image; skipped");
+    return false;
+  }
+  if (bgr.cols != width_ || bgr.rows != height_) {
+    warnings_.push_back(what + "is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", the camera is " +
+                        std::to_string(width_) + "x" + std::to_string(height_) + "; skipped");
+    return false;
+  }
+  tbb::parallel_for(0, height_, [&](int y) {
+    const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
+    double* s = sum_.data() + std::size_t(y) * width_ * 3;
+    double* q = sum_sq_.data() + std::size_t(y) * width_ * 3;
+    for (int i = 0; i < width_ * 3; ++i) {
+      const double v = p[i];
+      s[i] += v;
+      q[i] += v * v;
+    }
+  });
+  ++frames_;
+  return true;
+}
+
+CleanPlateStats CleanPlateAccumulator::Finish() const {
+  CleanPlateStats out;
+  out.frames = frames_;
+  out.warnings = warnings_;
+  if (frames_ == 0) return out;
+  out.mean.create(height_, width_, CV_32FC3);
+  out.stddev.create(height_, width_, CV_32FC3);
+  const double n = frames_;
+  tbb::parallel_for(0, height_, [&](int y) {
+    float* m = out.mean.ptr<float>(y);
+    float* sd = out.stddev.ptr<float>(y);
+    const double* s = sum_.data() + std::size_t(y) * width_ * 3;
+    const double* q = sum_sq_.data() + std::size_t(y) * width_ * 3;
+    for (int i = 0; i < width_ * 3; ++i) {
+      const double mean = s[i] / n;
+      const double var = std::max(0.0, q[i] / n - mean * mean);
+      m[i] = float(mean);
+      sd[i] = float(std::sqrt(var));
+    }
+  });
+  return out;
+}
+
+CleanPlateStats ComputeCleanPlateStats(const std::string& camera, int width, int height,
+                                       const std::vector<cv::Mat>& plates) {
+  CleanPlateAccumulator acc(camera, width, height);
+  for (const cv::Mat& p : plates) acc.Add(p);
+  return acc.Finish();
+}
+
+}  // namespace hullcap::keying

@@ -1,0 +1,74 @@
+// Keying one camera image: the per-frame entry point, callable from any thread (live capture hook,
+// per-frame distributed processing, the session driver). KeyFrame(model, image) never throws for a
+// bad frame: a wrong size, a missing image, a black or fully covered view, or an empty silhouette is
+// a flag in the result with a sentence naming the camera and frame.
+#pragma once
+
+#include "capture/keying/keyer_model.h"
+#include "capture/keying/mask_cleanup.h"
+
+#include <opencv2/core/mat.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hullcap::keying {
+
+// Bit flags of one keyed frame. The first group makes a silhouette unusable for carving.
+enum KeyFlag : std::uint32_t {
+  kFlagMissing = 1u << 0,        // no image (missing, unreadable or truncated file)
+  kFlagWrongSize = 1u << 1,      // image size or type differs from the camera's
+  kFlagEmpty = 1u << 2,          // (almost) no foreground: nobody in view?
+  kFlagAllForeground = 1u << 3,  // most of the view is foreground: lens covered, someone in front?
+  kFlagDark = 1u << 4,           // the frame is far darker than the clean plate: lights off, lens cap?
+  // Informational:
+  kFlagChromaOnly = 1u << 8,     // keyed without a clean plate
+  kFlagTouchesBorder = 1u << 9,  // the silhouette reaches the image border (performer cut off)
+};
+constexpr std::uint32_t kUnusableFlags = kFlagMissing | kFlagWrongSize | kFlagEmpty | kFlagAllForeground | kFlagDark;
+// Flag names as written to keying.json ("missing", "wrong_size", ...), in bit order.
+std::vector<std::string> FlagNames(std::uint32_t flags);
+std::uint32_t ParseFlagName(const std::string& name);  // 0 when unknown
+
+struct KeyResult {
+  cv::Mat mask;                     // CV_8UC1, 255 = foreground; empty for missing / wrong-size frames
+  cv::Mat trimap;                   // CV_8UC1 0/128/255 when cleanup.trimap_radius > 0
+  std::uint32_t flags = 0;
+  double foreground_fraction = 0;   // after the clean-up
+  double raw_foreground_fraction = 0;  // before the clean-up
+  double brightness_ratio = 0;      // frame brightness / clean-plate brightness (0 in chroma-only mode)
+  CleanupStats cleanup;
+  std::vector<std::string> warnings;  // one sentence per problem, naming camera and frame
+  bool usable() const { return (flags & kUnusableFlags) == 0; }
+};
+
+// Per-thread buffers for KeyFrame; optional (a thread-local one is used when null).
+struct KeyScratch {
+  cv::Mat raw;
+  CleanupScratch cleanup;
+};
+
+// Raw per-pixel decision (no clean-up) of rows [y0, y1) into `raw` (CV_8UC1 of the model's size,
+// allocated by the caller; 255 = foreground). `image` must be CV_8UC3 of the model's size.
+// Returns the sum of B + G + R over those rows (for the brightness check).
+std::uint64_t KeyRows(const KeyerModel& model, const cv::Mat& image, int y0, int y1, cv::Mat* raw);
+
+struct KeyFrameOptions {
+  int frame = -1;           // frame index, for messages only (-1: not named)
+  bool parallel_rows = true;  // split the kernel over rows with TBB (turn off when the caller is parallel)
+};
+
+KeyResult KeyFrame(const KeyerModel& model, const cv::Mat& image, const KeyFrameOptions& options = {},
+                   KeyScratch* scratch = nullptr);
+
+// A whole frameset: images[i] is keyed with models[i], cameras in parallel.
+std::vector<KeyResult> KeyFrameset(const std::vector<KeyerModel>& models, const std::vector<cv::Mat>& images,
+                                   int frame = -1);
+
+// Float reference of the per-pixel rule (docs/keying.md) straight from the clean-plate statistics
+// and exact HSV; slow. For tests of the integer kernel.
+bool ReferenceIsForeground(const cv::Vec3b& bgr, const cv::Vec3f& mean, const cv::Vec3f& stddev, bool have_plate,
+                           const KeyerOptions& options);
+
+}  // namespace hullcap::keying

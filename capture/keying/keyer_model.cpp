@@ -1,0 +1,91 @@
+#include "capture/keying/keyer_model.h"
+
+#include "rigs/input_error.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hullcap::keying {
+
+const char* ToString(KeyerMode mode) {
+  return mode == KeyerMode::kCombined ? "combined" : "chroma_only";
+}
+
+KeyerModel KeyerModel::Build(const std::string& camera, int width, int height, const CleanPlateStats& stats,
+                             const KeyerOptions& options) {
+  const std::string error = options.Check();
+  if (!error.empty()) throw InputError("camera " + camera + ": " + error);
+  if (width <= 0 || height <= 0)
+    throw InputError("camera " + camera + ": image size " + std::to_string(width) + "x" + std::to_string(height) +
+                     " is not positive");
+  auto d = std::make_shared<Data>();
+  d->camera = camera;
+  d->width = width;
+  d->height = height;
+  d->options = options;
+  d->warnings = stats.warnings;
+  d->chroma = std::make_shared<const ChromaTable>(options.chroma);
+
+  const auto q8 = [](double v) { return int(std::lround(256.0 * v)); };
+  d->alpha_min_q = q8(options.shadow.alpha_min);
+  d->alpha_max_q = q8(options.shadow.alpha_max);
+  d->chroma_scale_q = q8(options.shadow.chroma_threshold / options.stat.threshold);
+  d->chroma_fraction_q = q8(options.shadow.chroma_fraction);
+  d->near_scale_q = q8(options.stat.near_threshold / options.stat.threshold);
+
+  const bool size_ok = !stats.empty() && stats.width() == width && stats.height() == height &&
+                       stats.mean.type() == CV_32FC3 && stats.stddev.type() == CV_32FC3;
+  if (!stats.empty() && !size_ok) {
+    d->warnings.push_back("camera " + camera + ": the clean plate is " + std::to_string(stats.width()) + "x" +
+                          std::to_string(stats.height()) + " but the camera is " + std::to_string(width) + "x" +
+                          std::to_string(height) + "; falling back to pure chroma keying");
+  } else if (stats.empty()) {
+    d->warnings.push_back("camera " + camera +
+                          ": no clean plate; falling back to pure chroma keying (shadows on the floor and dark "
+                          "blue clothing will be keyed less accurately)");
+  }
+  if (!size_ok) {
+    d->mode = KeyerMode::kChromaOnly;
+    return KeyerModel(std::move(d));
+  }
+  d->mode = KeyerMode::kCombined;
+  d->clean_plate_frames = stats.frames;
+  if (stats.frames < options.stat.min_clean_plates)
+    d->warnings.push_back("camera " + camera + ": only " + std::to_string(stats.frames) +
+                          " clean-plate frames (at least " + std::to_string(options.stat.min_clean_plates) +
+                          " recommended); the noise model is rough");
+
+  d->pixels.resize(std::size_t(width) * height);
+  const double t = options.stat.threshold;
+  const double floor_sigma = options.stat.sigma_floor;
+  std::vector<double> row_brightness(height, 0.0);
+  tbb::parallel_for(0, height, [&](int y) {
+    const float* m = stats.mean.ptr<float>(y);
+    const float* s = stats.stddev.ptr<float>(y);
+    KeyerPixel* out = d->pixels.data() + std::size_t(y) * width;
+    double bright = 0;
+    for (int x = 0; x < width; ++x) {
+      KeyerPixel& p = out[x];
+      int sum = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double mean = std::clamp(double(m[3 * x + c]), 0.0, 255.0);
+        const double sigma = std::max(double(s[3 * x + c]), floor_sigma);
+        p.mean[c] = std::uint8_t(std::lround(mean));
+        p.tol[c] = std::uint8_t(std::clamp<long>(std::lround(t * sigma), 1, 255));
+        sum += p.mean[c];
+        bright += mean;
+      }
+      // 2^20 / sum in 16 bits: sums below 17 (a black plate pixel) are treated as 17.
+      p.inv_sum = std::uint16_t(std::min<long>(65535, std::lround(double(1 << 20) / std::max(sum, 17))));
+    }
+    row_brightness[y] = bright / (3.0 * width);
+  });
+  double total = 0;
+  for (double b : row_brightness) total += b;
+  d->plate_brightness = total / height;
+  return KeyerModel(std::move(d));
+}
+
+}  // namespace hullcap::keying

@@ -1,0 +1,80 @@
+// The immutable per-camera keying model: the clean-plate statistics turned into per-pixel integer
+// thresholds, plus the screen-colour table. Built once per camera (from clean plates and
+// KeyerOptions), then shared read-only by every thread that keys that camera's frames; copying a
+// KeyerModel is cheap (shared data).
+#pragma once
+
+#include "capture/keying/chroma_key.h"
+#include "capture/keying/clean_plate_stats.h"
+#include "capture/keying/keyer_options.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hullcap::keying {
+
+// What the kernel needs of one pixel, 8 bytes. Rule (a) is |I_c - mean_c| <= tol_c for all c.
+struct KeyerPixel {
+  std::uint8_t mean[3];  // B G R, rounded clean-plate mean
+  std::uint8_t tol[3];   // round(stat.threshold * sigma_c), >= 1
+  std::uint16_t inv_sum; // 2^24 / (mean_b + mean_g + mean_r), for the shadow ratio in fixed point
+};
+static_assert(sizeof(KeyerPixel) == 8, "KeyerPixel is packed into 8 bytes");
+
+enum class KeyerMode {
+  kCombined,    // clean-plate statistics + shadow model + chroma
+  kChromaOnly,  // no clean plate: the screen-colour test alone
+};
+const char* ToString(KeyerMode mode);
+
+class KeyerModel {
+ public:
+  KeyerModel() = default;  // an empty model (valid() false)
+  // Throws InputError when the options are invalid (naming the field) or the size is not positive.
+  // An empty `stats` (no clean plate) gives a chroma-only model with a warning saying so; stats of
+  // another size are ignored the same way.
+  static KeyerModel Build(const std::string& camera, int width, int height, const CleanPlateStats& stats,
+                          const KeyerOptions& options);
+
+  bool valid() const { return bool(d_); }
+  const std::string& camera() const { return d_->camera; }
+  int width() const { return d_->width; }
+  int height() const { return d_->height; }
+  KeyerMode mode() const { return d_->mode; }
+  const KeyerOptions& options() const { return d_->options; }
+  int clean_plate_frames() const { return d_->clean_plate_frames; }
+  // Model warnings: no clean plate (chroma-only fallback), too few plates, skipped plates.
+  const std::vector<std::string>& warnings() const { return d_->warnings; }
+  // Mean of (B + G + R) / 3 over the clean plate (0 in chroma-only mode), 8-bit levels.
+  double plate_brightness() const { return d_->plate_brightness; }
+
+  // Kernel data: width * height pixels, row-major (empty in chroma-only mode).
+  const KeyerPixel* pixels() const { return d_->pixels.data(); }
+  const ChromaTable& chroma() const { return *d_->chroma; }
+  // Fixed-point shadow constants (see key_frame.cpp).
+  int alpha_min_q() const { return d_->alpha_min_q; }
+  int alpha_max_q() const { return d_->alpha_max_q; }
+  int chroma_scale_q() const { return d_->chroma_scale_q; }
+  int chroma_fraction_q() const { return d_->chroma_fraction_q; }
+  int near_scale_q() const { return d_->near_scale_q; }
+
+ private:
+  struct Data {
+    std::string camera;
+    int width = 0, height = 0;
+    KeyerMode mode = KeyerMode::kChromaOnly;
+    KeyerOptions options;
+    int clean_plate_frames = 0;
+    std::vector<std::string> warnings;
+    double plate_brightness = 0;
+    std::vector<KeyerPixel> pixels;
+    std::shared_ptr<const ChromaTable> chroma;
+    int alpha_min_q = 0, alpha_max_q = 0, chroma_scale_q = 0, chroma_fraction_q = 0, near_scale_q = 0;
+  };
+  explicit KeyerModel(std::shared_ptr<const Data> d) : d_(std::move(d)) {}
+  std::shared_ptr<const Data> d_;
+};
+
+}  // namespace hullcap::keying

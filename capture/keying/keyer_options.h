@@ -1,0 +1,79 @@
+// Settings of the blue-screen keyer (docs/keying.md). Every field has a default that works on the
+// studio's blue screen; AutoTune() refines the thresholds per camera from its clean plate.
+//
+// A pixel is background when ANY of these holds, else foreground:
+//   (a) it matches the per-pixel clean-plate model: max over B, G, R of |I - mean| / sigma <= threshold
+//       (the statistical background model of Park & Aggarwal's view-and-model-based tracker);
+//   (b) it is a shadow or highlight of the clean plate: I ~ alpha * mean with alpha in
+//       [alpha_min, alpha_max] and the chromaticity residual within the tolerance;
+//   (c) it has the screen's colour (hue window, saturation and value thresholds) and is still
+//       near the clean plate (max normalised distance <= near_threshold): slow lighting drift.
+// Without a clean plate only (c)'s colour test is left (pure chroma keying).
+#pragma once
+
+#include <string>
+
+namespace hullcap::keying {
+
+// The screen's colour in HSV (hue in degrees 0..360, saturation and value 0..1).
+struct ChromaKeyOptions {
+  double hue_centre_deg = 225.0;     // studio blue; OpenCV's pure blue is 240
+  double hue_half_width_deg = 30.0;  // pixels within centre +- half width have the screen's hue
+  double saturation_min = 0.45;      // 0..1; below: too grey to be the screen
+  double value_min = 0.12;           // 0..1 of full scale; below: too dark to tell (chroma-only mode)
+  std::string Check() const;
+};
+
+// The per-pixel clean-plate model: mean and standard deviation of each channel.
+struct StatisticalOptions {
+  int min_clean_plates = 20;     // fewer plates still work but are reported (noisy sigma)
+  double threshold = 5.5;        // normalised distance (sigmas) above which a pixel has changed
+  double sigma_floor = 1.2;      // 8-bit levels; sigma is never below this (quantisation, few plates)
+  double near_threshold = 12.0;  // sigmas; rule (c) applies up to this distance
+  std::string Check() const;
+};
+
+// Shadows on the floor and highlights: the clean plate scaled by alpha, chromaticity kept.
+struct ShadowOptions {
+  bool enabled = true;
+  double alpha_min = 0.30;         // darkest shadow as a fraction of the clean plate's brightness
+  double alpha_max = 1.25;         // brightest highlight
+  double chroma_threshold = 4.0;   // chromaticity residual allowed, in sigmas of each channel
+  double chroma_fraction = 0.06;   // plus this fraction of the predicted level (coloured shadow light)
+  std::string Check() const;
+};
+
+// Clean-up of the raw per-pixel decision.
+struct CleanupOptions {
+  int open_radius = 0;                   // pixels; morphological opening (0 = off)
+  int close_radius = 0;                  // pixels; morphological closing (0 = off)
+  double min_component_fraction = 2e-4;  // drop foreground components smaller than this share of the image
+  double min_component_of_largest = 0.01;  // ... or smaller than this share of the largest component
+  double max_hole_fraction = 1e-3;       // fill enclosed background holes up to this share of the image
+  int trimap_radius = 0;                 // pixels; > 0 also makes a trimap (unknown band around the outline)
+  std::string Check() const;
+};
+
+// Whole-frame sanity checks; a frame that fails is flagged, never dropped silently.
+struct FrameCheckOptions {
+  double max_foreground_fraction = 0.6;    // more: lens cap, lights off, someone in front of the lens
+  double min_foreground_fraction = 2e-4;   // less: nobody in view (empty silhouette)
+  double min_brightness_ratio = 0.25;      // frame brightness / clean-plate brightness below: dark frame
+  std::string Check() const;
+};
+
+struct KeyerOptions {
+  ChromaKeyOptions chroma;
+  StatisticalOptions stat;
+  ShadowOptions shadow;
+  CleanupOptions cleanup;
+  FrameCheckOptions checks;
+  // Empty when valid; otherwise a sentence naming the wrong field.
+  std::string Check() const;
+  // JSON object text (keys as the field names above, nested by group) and back. FromJson reads a
+  // partial object over the defaults; throws InputError naming `source` and the field.
+  std::string ToJson() const;
+  static KeyerOptions FromJson(const std::string& json_text, const std::string& source);
+};
+
+}  // namespace hullcap::keying
