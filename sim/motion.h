@@ -24,5 +24,8 @@ int DefaultFrameCount(Motion m);                                       // >= 100
 
 // The pose at a frame (30 fps unless given); deterministic, smooth in time.
 SimPose MotionPose(Motion m, const Performer& performer, int frame, double fps = 30.0);
+// The same at any time (seconds), e.g. sub-frame samples for motion blur. Motions are centred on
+// the world origin (x, y); the soles' lowest point is on the floor.
+SimPose MotionPoseAt(Motion m, const Performer& performer, double seconds);
 
 }  // namespace hullcap::sim

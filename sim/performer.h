@@ -52,12 +52,17 @@ struct PerformerOptions {
   double build = 0.4;       // 0 = slim .. 1 = heavy
   std::uint32_t seed = 1;   // seeded random variation of proportions (a few percent)
   Clothing clothing = Clothing::kDefault;
+  double mesh_cell = 0.009;  // polygonisation cell of the skin, metres (0.004 .. 0.02)
   std::string Check() const;  // empty when valid, else a sentence naming the field
 };
+const char* ClothingName(Clothing c);                 // "default", "navy_trousers"
+Clothing ParseClothing(const std::string& name);       // throws InputError
 
 // A pose: the world placement of the root and each segment's rotation relative to its rest
-// orientation in the parent's frame. Rest pose: standing upright, arms hanging, facing +Y... see
-// docs/simulator.md for the exact rest pose and facing direction.
+// orientation in the parent's frame. Rest pose (all rotations identity): standing upright, legs
+// straight down, arms hanging straight down, palms towards the thighs, facing -Y (the performer's
+// left is +X, up is +Z); every segment frame is then aligned with the world axes. See
+// docs/simulator.md.
 struct SimPose {
   Eigen::Vector3d root_position = Eigen::Vector3d::Zero();  // pelvis centre, world metres
   std::array<Eigen::Quaterniond, kSimSegmentCount> local_rotation;  // per segment, parent_from_child
@@ -88,6 +93,16 @@ class Performer {
   // Pose the skin: one closed, watertight, consistently oriented mesh in world coordinates.
   TriangleMesh PosedMesh(const SimPose& pose) const;
   PoseTruth Truth(const SimPose& pose) const;
+  // The rest pose with the soles on the floor, pelvis above the world origin.
+  SimPose RestPose() const;
+  // The pose the skin was polygonised and bound in (an A-pose: arms 40 degrees, legs 7 degrees
+  // out, soles flat), pelvis above the world origin.
+  SimPose BindPose() const;
+  // Lowest point of the soles (world z, metres) in a pose: motions put it on the floor.
+  double SoleHeight(const SimPose& pose) const;
+  // Skin vertex count and the triangles (shared by every posed mesh).
+  const std::vector<Eigen::Vector3i>& Triangles() const;
+  int VertexCount() const;
   // Per-vertex segment label of the skin (the segment with the largest skinning weight).
   const std::vector<int>& VertexSegment() const;
   // Surface colour (BGR, 0..255) of a skin vertex, from the clothing preset.
@@ -95,6 +110,7 @@ class Performer {
 
  private:
   struct Impl;
+  Eigen::Vector3f SkinVertex(const void* transforms, int vertex) const;
   PerformerOptions options_;
   std::shared_ptr<const Impl> impl_;
 };

@@ -9,6 +9,9 @@
 #include <opencv2/core/mat.hpp>
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
 #include <vector>
 
 namespace hullcap::sim {
@@ -19,6 +22,8 @@ struct StudioOptions {
   bool blue_spill = true;        // slight blue spill along the body's outline
   double noise_sigma = 2.0;      // sensor noise, 8-bit levels (0 = off)
   int motion_blur_samples = 0;   // 0/1 = off; n sub-frame poses averaged when > 1
+  double shutter = 0.5;          // exposure as a fraction of the frame interval (for motion blur)
+  double lens_blur_sigma = 0.5;  // optical blur of the lens, pixels (0 = off); true masks stay sharp
   std::string Check() const;
 };
 
@@ -38,9 +43,26 @@ class StudioRenderer {
   // The empty studio (clean plate), k-th frame (fresh noise per k).
   cv::Mat RenderCleanPlate(int camera, std::uint64_t noise_seed) const;
 
+  // Motion blur: the image averages the poses (sub-frame samples across the shutter, in time
+  // order); the true mask is the middle pose's. One pose renders like Render().
+  RenderedView RenderShutter(int camera, const Performer& performer, const std::vector<SimPose>& poses,
+                             std::uint64_t noise_seed) const;
+  std::vector<RenderedView> RenderFramesetShutter(const Performer& performer, const std::vector<SimPose>& poses,
+                                                  std::uint64_t noise_seed) const;
+
+  const Rig& rig() const { return rig_; }
+  const StudioOptions& options() const { return options_; }
+
+  struct Scene;  // one posed body, shared by the cameras of a frameset (defined in the .cpp)
+
  private:
+  struct CameraCache;
+  const CameraCache& Cache(int camera) const;
+  RenderedView RenderScenes(int camera, const std::vector<Scene>& scenes, std::uint64_t noise_seed) const;
   Rig rig_;
   StudioOptions options_;
+  std::shared_ptr<std::vector<std::unique_ptr<CameraCache>>> caches_;
+  std::shared_ptr<std::vector<std::once_flag>> cache_once_;
 };
 
 }  // namespace hullcap::sim

@@ -1,0 +1,457 @@
+#include "sim/studio_renderer.h"
+
+#include "rigs/input_error.h"
+#include "sim/counter_rng.h"
+#include "sim/studio_background.h"
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace hullcap::sim {
+
+std::string StudioOptions::Check() const {
+  if (!(noise_sigma >= 0 && noise_sigma <= 50)) return "noise_sigma must be between 0 and 50 (8-bit levels)";
+  if (motion_blur_samples < 0 || motion_blur_samples > 64) return "motion_blur_samples must be between 0 and 64";
+  if (!(shutter > 0 && shutter <= 1)) return "shutter must be in (0, 1] (fraction of the frame interval)";
+  if (!(lens_blur_sigma >= 0 && lens_blur_sigma <= 5)) return "lens_blur_sigma must be between 0 and 5 pixels";
+  return {};
+}
+
+// Per camera, computed once on first use: the undistorted normalised coordinate of every pixel
+// centre (the exact inverse of the lens model) and the empty studio without noise.
+struct StudioRenderer::CameraCache {
+  std::vector<float> normalized;  // x, y per pixel, row-major
+  cv::Mat background;             // CV_32FC3 BGR, 0..255
+};
+
+// One posed body, shared by all cameras of a frameset.
+struct StudioRenderer::Scene {
+  TriangleMesh mesh;
+  std::vector<Eigen::Vector3f> normals;  // per vertex, unit
+  const Performer* performer = nullptr;
+  struct Blob {
+    Eigen::Vector2d mean;
+    Eigen::Matrix2d inverse_cov;
+    double strength;
+    double reach;  // metres, 3 sigma of the widest axis
+  };
+  std::vector<Blob> shadow;
+};
+
+namespace {
+
+constexpr float kMinDepth = 0.05f;  // metres; triangles nearer a camera than this are not drawn
+
+StudioRenderer::Scene MakeScene(const Performer& performer, const SimPose& pose, bool contact_shadow);
+
+}  // namespace
+
+StudioRenderer::StudioRenderer(const Rig& rig, const StudioOptions& options)
+    : rig_(rig), options_(options) {
+  if (const std::string err = options.Check(); !err.empty()) throw InputError("studio options: " + err);
+  if (rig.cameras.empty()) throw InputError("studio renderer: the rig has no cameras");
+  caches_ = std::make_shared<std::vector<std::unique_ptr<CameraCache>>>(rig.cameras.size());
+  cache_once_ = std::make_shared<std::vector<std::once_flag>>(rig.cameras.size());
+}
+
+const StudioRenderer::CameraCache& StudioRenderer::Cache(int camera) const {
+  std::call_once((*cache_once_)[camera], [&] {
+    const Camera& cam = rig_.cameras[camera];
+    auto cache = std::make_unique<CameraCache>();
+    const int W = cam.width, H = cam.height;
+    cache->normalized.resize(std::size_t(2) * W * H);
+    cache->background.create(H, W, CV_32FC3);
+    const StudioGeometry studio = StudioGeometry::For(rig_);
+    const Eigen::Vector3d C = cam.Centre();
+    const Eigen::Matrix3d Rt = cam.cam_from_world_R.transpose();
+    const double half_diag2 = 0.25 * (double(W) * W + double(H) * H);
+    const bool uneven = options_.uneven_lighting;
+    tbb::parallel_for(0, H, [&](int v) {
+      float* bg = cache->background.ptr<float>(v);
+      for (int u = 0; u < W; ++u) {
+        const Eigen::Vector2d xn = cam.PixelToNormalized(Eigen::Vector2d(u, v));
+        cache->normalized[2 * (std::size_t(v) * W + u)] = float(xn.x());
+        cache->normalized[2 * (std::size_t(v) * W + u) + 1] = float(xn.y());
+        const Eigen::Vector3d dir = (Rt * Eigen::Vector3d(xn.x(), xn.y(), 1.0)).normalized();
+        Eigen::Vector3f c = StudioColour(studio, C, dir, uneven);
+        if (uneven) {
+          const double du = u - cam.cx(), dv = v - cam.cy();
+          c *= float(1.0 - 0.22 * (du * du + dv * dv) / half_diag2);  // vignetting
+        }
+        bg[3 * u] = c.x();
+        bg[3 * u + 1] = c.y();
+        bg[3 * u + 2] = c.z();
+      }
+    });
+    (*caches_)[camera] = std::move(cache);
+  });
+  return *(*caches_)[camera];
+}
+
+namespace {
+
+StudioRenderer::Scene MakeScene(const Performer& performer, const SimPose& pose, bool contact_shadow) {
+  StudioRenderer::Scene s;
+  s.performer = &performer;
+  s.mesh = performer.PosedMesh(pose);
+  const auto& V = s.mesh.vertices;
+  s.normals.assign(V.size(), Eigen::Vector3f::Zero());
+  for (const auto& t : s.mesh.triangles) {
+    const Eigen::Vector3f n = (V[t[1]] - V[t[0]]).cross(V[t[2]] - V[t[0]]);  // area weighted
+    for (int e = 0; e < 3; ++e) s.normals[t[e]] += n;
+  }
+  for (auto& n : s.normals) {
+    const float len = n.norm();
+    n = len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ();
+  }
+  if (!contact_shadow) return s;
+  // Soft contact shadow: an elliptical Gaussian under each foot's footprint, fading as the foot
+  // lifts, and a wide faint one under the whole body (ambient occlusion of the floor).
+  const auto& seg = performer.VertexSegment();
+  for (SimSegment foot : {SimSegment::kLeftFoot, SimSegment::kRightFoot}) {
+    double lowest = 1e9;
+    for (std::size_t v = 0; v < V.size(); ++v)
+      if (seg[v] == int(foot)) lowest = std::min(lowest, double(V[v].z()));
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    int n = 0;
+    for (std::size_t v = 0; v < V.size(); ++v)
+      if (seg[v] == int(foot) && V[v].z() < lowest + 0.04) mean += V[v].head<2>().cast<double>(), ++n;
+    if (n == 0) continue;
+    mean /= n;
+    for (std::size_t v = 0; v < V.size(); ++v)
+      if (seg[v] == int(foot) && V[v].z() < lowest + 0.04) {
+        const Eigen::Vector2d d = V[v].head<2>().cast<double>() - mean;
+        cov += d * d.transpose();
+      }
+    cov /= n;
+    const double lift = std::max(0.0, lowest);
+    cov += Eigen::Matrix2d::Identity() * (0.015 * 0.015 + 0.5 * lift * lift);
+    StudioRenderer::Scene::Blob b;
+    b.mean = mean;
+    b.inverse_cov = cov.inverse();
+    b.strength = 0.55 * std::exp(-lift / 0.06);
+    b.reach = 3.0 * std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues().maxCoeff());
+    s.shadow.push_back(b);
+  }
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& v : V) centre += v.head<2>().cast<double>();
+  centre /= double(std::max<std::size_t>(1, V.size()));
+  StudioRenderer::Scene::Blob body;
+  body.mean = centre;
+  body.inverse_cov = Eigen::Matrix2d::Identity() / (0.28 * 0.28);
+  body.strength = 0.12;
+  body.reach = 3 * 0.28;
+  s.shadow.push_back(body);
+  return s;
+}
+
+struct Projected {
+  std::vector<float> xn, yn, iz, u, v;
+  std::vector<std::uint8_t> ok;
+};
+
+Projected Project(const Camera& cam, const TriangleMesh& mesh) {
+  Projected p;
+  const std::size_t n = mesh.vertices.size();
+  p.xn.resize(n), p.yn.resize(n), p.iz.resize(n), p.u.resize(n), p.v.resize(n), p.ok.resize(n);
+  const Eigen::Matrix3d R = cam.cam_from_world_R;
+  const Eigen::Vector3d t = cam.cam_from_world_t;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d xc = R * mesh.vertices[i].cast<double>() + t;
+    p.ok[i] = xc.z() > kMinDepth;
+    if (!p.ok[i]) continue;
+    const double x = xc.x() / xc.z(), y = xc.y() / xc.z();
+    p.xn[i] = float(x);
+    p.yn[i] = float(y);
+    p.iz[i] = float(1.0 / xc.z());
+    const Eigen::Vector2d uv = cam.NormalizedToPixel({x, y});
+    p.u[i] = float(uv.x());
+    p.v[i] = float(uv.y());
+  }
+  return p;
+}
+
+// Z-buffered rasterisation in normalised image coordinates: a pixel belongs to a triangle when its
+// centre's undistorted coordinate lies inside the (straight-edged) projected triangle.
+void Rasterise(const Camera& cam, const std::vector<float>& normalized, const TriangleMesh& mesh, const Projected& p,
+               std::vector<float>* depth, std::vector<int>* id, cv::Rect* bounds) {
+  const int W = cam.width, H = cam.height;
+  depth->assign(std::size_t(W) * H, 0.0f);  // 1/z, 0 = nothing
+  id->assign(std::size_t(W) * H, -1);
+  int umin = W, vmin = H, umax = -1, vmax = -1;
+  for (int ti = 0; ti < int(mesh.triangles.size()); ++ti) {
+    const auto& t = mesh.triangles[ti];
+    const int a = t[0], b = t[1], c = t[2];
+    if (!p.ok[a] || !p.ok[b] || !p.ok[c]) continue;
+    const float x0 = p.xn[a], y0 = p.yn[a], x1 = p.xn[b], y1 = p.yn[b], x2 = p.xn[c], y2 = p.yn[c];
+    const float area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
+    if (!(area < 0.0f)) continue;  // back-facing or edge-on: a closed surface's front faces cover it
+    const float fu0 = std::min({p.u[a], p.u[b], p.u[c]}), fu1 = std::max({p.u[a], p.u[b], p.u[c]});
+    const float fv0 = std::min({p.v[a], p.v[b], p.v[c]}), fv1 = std::max({p.v[a], p.v[b], p.v[c]});
+    // One pixel of padding covers the lens's bending of the edges within a triangle's extent.
+    const int u0 = std::max(0, int(std::floor(fu0)) - 1), u1 = std::min(W - 1, int(std::ceil(fu1)) + 1);
+    const int v0 = std::max(0, int(std::floor(fv0)) - 1), v1 = std::min(H - 1, int(std::ceil(fv1)) + 1);
+    if (u0 > u1 || v0 > v1) continue;
+    const float inv = 1.0f / area;
+    for (int v = v0; v <= v1; ++v) {
+      const float* nrm = &normalized[2 * (std::size_t(v) * W)];
+      float* drow = &(*depth)[std::size_t(v) * W];
+      int* irow = &(*id)[std::size_t(v) * W];
+      for (int u = u0; u <= u1; ++u) {
+        const float x = nrm[2 * u], y = nrm[2 * u + 1];
+        // Edge functions, all <= 0 inside for this (clockwise in x-right/y-down) orientation.
+        const float w0 = (x2 - x1) * (y - y1) - (y2 - y1) * (x - x1);
+        const float w1 = (x0 - x2) * (y - y2) - (y0 - y2) * (x - x2);
+        const float w2 = (x1 - x0) * (y - y0) - (y1 - y0) * (x - x0);
+        if (w0 > 0.0f || w1 > 0.0f || w2 > 0.0f) continue;
+        const float iz = (w0 * p.iz[a] + w1 * p.iz[b] + w2 * p.iz[c]) * inv;
+        if (iz > drow[u]) {
+          drow[u] = iz;
+          irow[u] = ti;
+          umin = std::min(umin, u), umax = std::max(umax, u), vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+        }
+      }
+    }
+  }
+  *bounds = umax >= 0 ? cv::Rect(umin, vmin, umax - umin + 1, vmax - vmin + 1) : cv::Rect();
+}
+
+// Lights (world directions towards the light) and levels.
+const Eigen::Vector3f kKey = Eigen::Vector3f(0.35f, -0.55f, 0.76f).normalized();
+const Eigen::Vector3f kFill = Eigen::Vector3f(-0.5f, 0.6f, 0.3f).normalized();
+
+void Shade(const Camera& cam, const std::vector<float>& normalized, const StudioRenderer::Scene& scene,
+           const Projected& p, const std::vector<int>& id, const cv::Rect& roi, bool spill, const cv::Mat& background,
+           cv::Mat* work /* CV_32FC3, roi-sized */) {
+  const int W = cam.width;
+  const Eigen::Vector3f C = cam.Centre().cast<float>();
+  cv::Mat dist;
+  if (spill) {
+    cv::Mat body(roi.height + 2, roi.width + 2, CV_8UC1, cv::Scalar(0));
+    for (int v = 0; v < roi.height; ++v)
+      for (int u = 0; u < roi.width; ++u)
+        body.at<std::uint8_t>(v + 1, u + 1) = id[std::size_t(v + roi.y) * W + u + roi.x] >= 0 ? 255 : 0;
+    cv::distanceTransform(body, dist, cv::DIST_L2, 3);
+  }
+  for (int v = 0; v < roi.height; ++v) {
+    float* out = work->ptr<float>(v);
+    for (int u = 0; u < roi.width; ++u) {
+      const std::size_t pix = std::size_t(v + roi.y) * W + u + roi.x;
+      const int ti = id[pix];
+      if (ti < 0) continue;
+      const auto& t = scene.mesh.triangles[ti];
+      const int a = t[0], b = t[1], c = t[2];
+      const float x = normalized[2 * pix], y = normalized[2 * pix + 1];
+      const float x0 = p.xn[a], y0 = p.yn[a], x1 = p.xn[b], y1 = p.yn[b], x2 = p.xn[c], y2 = p.yn[c];
+      // Perspective-correct barycentric weights.
+      float l0 = ((x2 - x1) * (y - y1) - (y2 - y1) * (x - x1)) * p.iz[a];
+      float l1 = ((x0 - x2) * (y - y2) - (y0 - y2) * (x - x2)) * p.iz[b];
+      float l2 = ((x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)) * p.iz[c];
+      const float sum = l0 + l1 + l2;
+      if (sum != 0.0f) l0 /= sum, l1 /= sum, l2 /= sum;
+      Eigen::Vector3f n = (l0 * scene.normals[a] + l1 * scene.normals[b] + l2 * scene.normals[c]).normalized();
+      const Eigen::Vector3f albedo = l0 * scene.performer->VertexColour(a) + l1 * scene.performer->VertexColour(b) +
+                                     l2 * scene.performer->VertexColour(c);
+      const Eigen::Vector3f X = l0 * scene.mesh.vertices[a] + l1 * scene.mesh.vertices[b] + l2 * scene.mesh.vertices[c];
+      const float light = 0.38f + 0.62f * std::max(0.0f, n.dot(kKey)) + 0.18f * std::max(0.0f, n.dot(kFill));
+      Eigen::Vector3f col = albedo * light;
+      if (spill) {
+        // Blue light bounced from the screen: strongest at the outline and on grazing surfaces.
+        const Eigen::Vector3f view = (C - X).normalized();
+        const float rim = 1.0f - std::abs(n.dot(view));
+        const float d = dist.at<float>(v + 1, u + 1);
+        const float s = std::min(0.45f, 0.28f * std::exp(-(d - 1.0f) / 1.5f) + 0.12f * rim * rim * rim);
+        const float* bg = background.ptr<float>(v + roi.y) + 3 * (u + roi.x);
+        col = (1.0f - s) * col + s * Eigen::Vector3f(bg[0], bg[1], bg[2]);
+      }
+      out[3 * u] = col.x();
+      out[3 * u + 1] = col.y();
+      out[3 * u + 2] = col.z();
+    }
+  }
+}
+
+void ApplyShadow(const Camera& cam, const std::vector<float>& normalized, const StudioRenderer::Scene& scene,
+                 const StudioGeometry& studio, const cv::Rect& roi, cv::Mat* work) {
+  const Eigen::Vector3d C = cam.Centre();
+  const Eigen::Matrix3d Rt = cam.cam_from_world_R.transpose();
+  for (int v = 0; v < roi.height; ++v) {
+    float* out = work->ptr<float>(v);
+    for (int u = 0; u < roi.width; ++u) {
+      const std::size_t pix = std::size_t(v + roi.y) * cam.width + u + roi.x;
+      const Eigen::Vector3d dir = Rt * Eigen::Vector3d(normalized[2 * pix], normalized[2 * pix + 1], 1.0);
+      Eigen::Vector3d hit;
+      if (!FloorHit(studio, C, dir, &hit)) continue;
+      double shade = 0;
+      for (const auto& b : scene.shadow) {
+        const Eigen::Vector2d d = hit.head<2>() - b.mean;
+        if (d.squaredNorm() > b.reach * b.reach) continue;
+        shade += b.strength * std::exp(-0.5 * d.dot(b.inverse_cov * d));
+      }
+      if (shade <= 0) continue;
+      const float f = float(1.0 - std::min(0.8, shade));
+      out[3 * u] *= f, out[3 * u + 1] *= f, out[3 * u + 2] *= f;
+    }
+  }
+}
+
+// Pixel bounds of the floor area the shadow blobs can darken.
+cv::Rect ShadowBounds(const Camera& cam, const StudioRenderer::Scene& scene) {
+  double umin = 1e9, vmin = 1e9, umax = -1e9, vmax = -1e9;
+  bool any = false;
+  for (const auto& b : scene.shadow)
+    for (int i = 0; i < 16; ++i) {
+      const double a = 2 * 3.14159265358979323846 * i / 16;
+      const Eigen::Vector3d p(b.mean.x() + b.reach * 1.1 * std::cos(a), b.mean.y() + b.reach * 1.1 * std::sin(a), 0.0);
+      Eigen::Vector2d uv;
+      if (!cam.Project(p, &uv)) return cv::Rect(0, 0, cam.width, cam.height);
+      umin = std::min(umin, uv.x()), umax = std::max(umax, uv.x()), vmin = std::min(vmin, uv.y()),
+      vmax = std::max(vmax, uv.y());
+      any = true;
+    }
+  if (!any) return cv::Rect();
+  const int u0 = std::max(0, int(std::floor(umin)) - 2), u1 = std::min(cam.width - 1, int(std::ceil(umax)) + 2);
+  const int v0 = std::max(0, int(std::floor(vmin)) - 2), v1 = std::min(cam.height - 1, int(std::ceil(vmax)) + 2);
+  if (u0 > u1 || v0 > v1) return cv::Rect();
+  return cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
+}
+
+// Adds sensor noise and quantises: noise depends only on (key, pixel), never on evaluation order.
+void Quantise(const cv::Mat& background, const cv::Mat& work, const cv::Rect& roi, double sigma, std::uint64_t key,
+              cv::Mat* out) {
+  const float* table = GaussianTable();
+  const int W = background.cols, H = background.rows;
+  out->create(H, W, CV_8UC3);
+  // Read noise plus a little shot noise that grows with the signal: sigma per 8-bit level.
+  std::array<float, 256> level_sigma;
+  for (int l = 0; l < 256; ++l) level_sigma[l] = float(sigma * std::sqrt(0.4 + 0.6 * l / 128.0));
+  const bool noisy = sigma > 0;
+  tbb::parallel_for(0, H, [&](int v) {
+    const float* bg = background.ptr<float>(v);
+    const bool in_rows = v >= roi.y && v < roi.y + roi.height;
+    const float* wk = in_rows ? work.ptr<float>(v - roi.y) : nullptr;
+    std::uint8_t* o = out->ptr<std::uint8_t>(v);
+    for (int u = 0; u < W; ++u) {
+      const float* src = (in_rows && u >= roi.x && u < roi.x + roi.width) ? wk + 3 * (u - roi.x) : bg + 3 * u;
+      const std::uint64_t h = noisy ? Hash64(key, std::uint64_t(v) * W + u) : 0;
+      for (int ch = 0; ch < 3; ++ch) {
+        float x = src[ch];
+        if (noisy) x += level_sigma[std::clamp(int(x), 0, 255)] * table[(h >> (16 * ch)) & 0xffff];
+        o[3 * u + ch] = std::uint8_t(std::clamp(int(x + 0.5f), 0, 255));
+      }
+    }
+  });
+}
+
+}  // namespace
+
+RenderedView StudioRenderer::RenderScenes(int camera, const std::vector<Scene>& scenes, std::uint64_t noise_seed) const {
+  const Camera& cam = rig_.cameras.at(camera);
+  const CameraCache& cache = Cache(camera);
+  const StudioGeometry studio = StudioGeometry::For(rig_);
+  RenderedView view;
+  const int W = cam.width, H = cam.height;
+  // Project once per scene; the region of interest is everything the body or its shadow touches.
+  std::vector<Projected> projected;
+  cv::Rect roi;
+  for (const Scene& s : scenes) {
+    projected.push_back(Project(cam, s.mesh));
+    const Projected& p = projected.back();
+    float u0 = 1e9f, v0 = 1e9f, u1 = -1e9f, v1 = -1e9f;
+    for (std::size_t i = 0; i < p.ok.size(); ++i)
+      if (p.ok[i]) u0 = std::min(u0, p.u[i]), u1 = std::max(u1, p.u[i]), v0 = std::min(v0, p.v[i]), v1 = std::max(v1, p.v[i]);
+    cv::Rect body;
+    if (u1 >= u0) {
+      const int a = std::max(0, int(std::floor(u0)) - 6), b = std::min(W - 1, int(std::ceil(u1)) + 6);
+      const int c = std::max(0, int(std::floor(v0)) - 6), d = std::min(H - 1, int(std::ceil(v1)) + 6);
+      if (a <= b && c <= d) body = cv::Rect(a, c, b - a + 1, d - c + 1);
+    }
+    roi |= body;
+    roi |= ShadowBounds(cam, s);
+  }
+  roi &= cv::Rect(0, 0, W, H);
+  cv::Mat accum(std::max(1, roi.height), std::max(1, roi.width), CV_32FC3, cv::Scalar::all(0));
+  std::vector<float> depth;
+  std::vector<int> id;
+  const int middle = int(scenes.size()) / 2;
+  for (int si = 0; si < int(scenes.size()); ++si) {
+    const Scene& s = scenes[si];
+    cv::Rect drawn;
+    Rasterise(cam, cache.normalized, s.mesh, projected[si], &depth, &id, &drawn);
+    if (si == middle) {
+      view.true_mask.create(H, W, CV_8UC1);
+      for (int v = 0; v < H; ++v) {
+        std::uint8_t* m = view.true_mask.ptr<std::uint8_t>(v);
+        const int* row = &id[std::size_t(v) * W];
+        for (int u = 0; u < W; ++u) m[u] = row[u] >= 0 ? 255 : 0;
+      }
+    }
+    if (roi.area() == 0) continue;
+    cv::Mat work = cache.background(roi).clone();
+    if (options_.contact_shadow) ApplyShadow(cam, cache.normalized, s, studio, roi, &work);
+    Shade(cam, cache.normalized, s, projected[si], id, roi, options_.blue_spill, cache.background, &work);
+    accum += work;
+  }
+  if (roi.area() > 0) {
+    accum *= 1.0 / double(scenes.size());
+    if (options_.lens_blur_sigma > 0) {
+      // Lens blur inside the region; the background outside it is smooth, so no seam appears.
+      const int k = 2 * int(std::ceil(3 * options_.lens_blur_sigma)) + 1;
+      cv::GaussianBlur(accum, accum, cv::Size(k, k), options_.lens_blur_sigma, options_.lens_blur_sigma,
+                       cv::BORDER_REPLICATE);
+    }
+  }
+  Quantise(cache.background, accum, roi, options_.noise_sigma, HashCombine(noise_seed, std::uint64_t(camera)),
+           &view.image);
+  return view;
+}
+
+RenderedView StudioRenderer::Render(int camera, const Performer& performer, const SimPose& pose,
+                                    std::uint64_t noise_seed) const {
+  return RenderShutter(camera, performer, {pose}, noise_seed);
+}
+
+RenderedView StudioRenderer::RenderShutter(int camera, const Performer& performer, const std::vector<SimPose>& poses,
+                                           std::uint64_t noise_seed) const {
+  if (camera < 0 || camera >= rig_.CameraCount())
+    throw InputError("studio renderer: camera index " + std::to_string(camera) + " is not in the rig");
+  if (poses.empty()) throw InputError("studio renderer: no pose to render");
+  std::vector<Scene> scenes;
+  for (const SimPose& p : poses) scenes.push_back(MakeScene(performer, p, options_.contact_shadow));
+  return RenderScenes(camera, scenes, noise_seed);
+}
+
+std::vector<RenderedView> StudioRenderer::RenderFrameset(const Performer& performer, const SimPose& pose,
+                                                         std::uint64_t noise_seed) const {
+  return RenderFramesetShutter(performer, {pose}, noise_seed);
+}
+
+std::vector<RenderedView> StudioRenderer::RenderFramesetShutter(const Performer& performer,
+                                                                const std::vector<SimPose>& poses,
+                                                                std::uint64_t noise_seed) const {
+  if (poses.empty()) throw InputError("studio renderer: no pose to render");
+  std::vector<Scene> scenes(poses.size());
+  tbb::parallel_for(0, int(poses.size()),
+                    [&](int i) { scenes[i] = MakeScene(performer, poses[i], options_.contact_shadow); });
+  std::vector<RenderedView> views(rig_.cameras.size());
+  tbb::parallel_for(0, rig_.CameraCount(), [&](int c) { views[c] = RenderScenes(c, scenes, noise_seed); });
+  return views;
+}
+
+cv::Mat StudioRenderer::RenderCleanPlate(int camera, std::uint64_t noise_seed) const {
+  if (camera < 0 || camera >= rig_.CameraCount())
+    throw InputError("studio renderer: camera index " + std::to_string(camera) + " is not in the rig");
+  const CameraCache& cache = Cache(camera);
+  cv::Mat out;
+  Quantise(cache.background, cv::Mat(), cv::Rect(), options_.noise_sigma, HashCombine(noise_seed, std::uint64_t(camera)),
+           &out);
+  return out;
+}
+
+}  // namespace hullcap::sim

@@ -1,0 +1,167 @@
+#include "sim/joint_limits.h"
+#include "sim/motion.h"
+#include "sim_test_support.h"
+
+#include "rigs/input_error.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace hullcap::sim {
+namespace {
+
+using testing::AveragePerformer;
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+std::vector<Motion> EveryMotion() {
+  std::vector<Motion> m = AllPerformanceMotions();
+  m.insert(m.begin(), Motion::kScanPose);
+  return m;
+}
+
+TEST(JointLimits, SwingTwistRoundTrip) {
+  std::mt19937 rng(3);
+  for (int s = 0; s < kSimSegmentCount; ++s) {
+    const SimSegment seg = SimSegment(s);
+    const JointLimit& l = SegmentJointLimit(seg);
+    for (int n = 0; n < 200; ++n) {
+      std::uniform_real_distribution<double> a(l.swing_min[0], l.swing_max[0]), b(l.swing_min[1], l.swing_max[1]),
+          t(l.twist_min, l.twist_max);
+      double s0 = a(rng), s1 = b(rng);
+      if (std::hypot(s0, s1) > 3.1) continue;  // beyond a half turn the swing wraps
+      const double tw = std::clamp(t(rng), -3.1, 3.1);
+      const Eigen::Quaterniond q = ComposeSwingTwist(seg, s0, s1, tw);
+      const SwingTwist st = DecomposeSwingTwist(seg, q);
+      EXPECT_NEAR(st.swing[0], s0, 1e-9) << SegmentName(seg);
+      EXPECT_NEAR(st.swing[1], s1, 1e-9) << SegmentName(seg);
+      EXPECT_NEAR(st.twist, tw, 1e-9) << SegmentName(seg);
+      EXPECT_EQ(CheckJointLimit(seg, q), "");
+    }
+  }
+  // Beyond the range: the elbow does not bend backwards.
+  EXPECT_NE(CheckJointLimit(SimSegment::kLeftForeArm, ComposeSwingTwist(SimSegment::kLeftForeArm, 20 * kDeg, 0, 0)), "");
+  EXPECT_NE(CheckJointLimit(SimSegment::kRightLeg, ComposeSwingTwist(SimSegment::kRightLeg, -30 * kDeg, 0, 0)), "");
+}
+
+TEST(Motion, JointLimitsHoldAlongEveryMotion) {
+  const Performer& p = AveragePerformer();
+  for (Motion m : EveryMotion())
+    for (int f = 0; f < DefaultFrameCount(m); ++f) {
+      const SimPose pose = MotionPose(m, p, f);
+      for (int s = 0; s < kSimSegmentCount; ++s)
+        ASSERT_EQ(CheckJointLimit(SimSegment(s), pose.local_rotation[s]), "") << MotionName(m) << " frame " << f;
+    }
+}
+
+TEST(Motion, ScanPoseIsAnAPoseFacingMinusY) {
+  const Performer& p = AveragePerformer();
+  const PoseTruth t = p.Truth(MotionPose(Motion::kScanPose, p, 0));
+  const Eigen::Vector3d down = (t.joint_position[int(SimSegment::kHips)] - t.joint_position[int(SimSegment::kNeck)]).normalized();
+  for (SimSegment arm : {SimSegment::kLeftArm, SimSegment::kRightArm}) {
+    const Eigen::Vector3d upper = (t.segment_end[int(arm)] - t.joint_position[int(arm)]).normalized();
+    const double angle = std::acos(upper.dot(down)) / kDeg;
+    EXPECT_GE(angle, 30.0) << SegmentName(arm);
+    EXPECT_LE(angle, 45.0) << SegmentName(arm);
+  }
+  // Legs apart: ankles farther apart than the hip joints.
+  const double hips = (t.joint_position[int(SimSegment::kLeftUpLeg)] - t.joint_position[int(SimSegment::kRightUpLeg)]).norm();
+  const double ankles = (t.joint_position[int(SimSegment::kLeftFoot)] - t.joint_position[int(SimSegment::kRightFoot)]).norm();
+  EXPECT_GT(ankles, hips + 0.1);
+  // Facing -Y: toes point to -Y, the left side is +X, the nose (front of the head) is at -Y.
+  for (SimSegment foot : {SimSegment::kLeftFoot, SimSegment::kRightFoot}) {
+    const Eigen::Vector3d toe = t.segment_end[int(foot)] - t.joint_position[int(foot)];
+    EXPECT_LT(toe.y(), -0.15);
+    EXPECT_NEAR(toe.x(), 0.0, 0.01);
+  }
+  EXPECT_GT(t.joint_position[int(SimSegment::kLeftArm)].x(), 0.15);
+  const TriangleMesh mesh = p.PosedMesh(MotionPose(Motion::kScanPose, p, 0));
+  float front = 1e9f;
+  for (int v = 0; v < p.VertexCount(); ++v)
+    if (p.VertexSegment()[v] == int(SimSegment::kHead)) front = std::min(front, mesh.vertices[v].y());
+  EXPECT_LT(front, t.head_centre.y() - 0.08);
+}
+
+TEST(Motion, PerformancesAreLongSmoothAndStayInTheVolume) {
+  const Performer& p = AveragePerformer();
+  for (Motion m : AllPerformanceMotions()) {
+    const int n = DefaultFrameCount(m);
+    EXPECT_GE(n, 100) << MotionName(m);
+    PoseTruth prev = p.Truth(MotionPose(m, p, 0));
+    double moved = 0;
+    for (int f = 1; f < n; ++f) {
+      const SimPose pose = MotionPose(m, p, f);
+      const PoseTruth t = p.Truth(pose);
+      for (int s = 0; s < kSimSegmentCount; ++s) {
+        // No joint faster than 4 m/s: the motions are continuous.
+        const double step = (t.joint_position[s] - prev.joint_position[s]).norm();
+        EXPECT_LT(step, 4.0 / 30.0) << MotionName(m) << " frame " << f << " " << SegmentName(SimSegment(s));
+        moved += step;
+      }
+      prev = t;
+      if (f % 10 == 0) {
+        // The whole skin inside the 2 x 2 m capture volume and above the floor.
+        const TriangleMesh mesh = p.PosedMesh(pose);
+        Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e9f), hi = Eigen::Vector3f::Constant(-1e9f);
+        for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+        EXPECT_GT(lo.x(), -1.0f) << MotionName(m) << " frame " << f;
+        EXPECT_GT(lo.y(), -1.0f) << MotionName(m) << " frame " << f;
+        EXPECT_LT(hi.x(), 1.0f) << MotionName(m) << " frame " << f;
+        EXPECT_LT(hi.y(), 1.0f) << MotionName(m) << " frame " << f;
+        EXPECT_LT(hi.z(), 2.2f) << MotionName(m) << " frame " << f;
+        EXPECT_GT(lo.z(), -0.002f) << MotionName(m) << " frame " << f;
+        EXPECT_LT(lo.z(), 0.002f) << MotionName(m) << " frame " << f;  // standing on the floor
+      }
+    }
+    EXPECT_GT(moved, 1.0) << MotionName(m) << " hardly moves";
+  }
+}
+
+TEST(Motion, WalkPathTravelsAndTurnTurns) {
+  const Performer& p = AveragePerformer();
+  const PoseTruth a = p.Truth(MotionPose(Motion::kWalkPath, p, 0));
+  const PoseTruth b = p.Truth(MotionPose(Motion::kWalkPath, p, DefaultFrameCount(Motion::kWalkPath) - 1));
+  EXPECT_GT((a.joint_position[0] - b.joint_position[0]).head<2>().norm(), 0.4);
+  // Turn: the pelvis heading sweeps a full circle.
+  double swept = 0;
+  Eigen::Vector3d prev = Eigen::Vector3d::UnitY();
+  for (int f = 0; f < DefaultFrameCount(Motion::kTurn); ++f) {
+    const PoseTruth t = p.Truth(MotionPose(Motion::kTurn, p, f));
+    const Eigen::Vector3d fwd = t.segment_rotation[0] * Eigen::Vector3d(0, -1, 0);
+    if (f > 0) swept += std::atan2(prev.cross(fwd).z(), prev.dot(fwd));
+    prev = fwd;
+  }
+  EXPECT_NEAR(swept / kDeg, 360.0, 5.0);
+}
+
+TEST(Motion, ArmAgainstTorsoTouchesTheTorso) {
+  const Performer& p = AveragePerformer();
+  const SimPose pose = MotionPose(Motion::kArmAgainstTorso, p, DefaultFrameCount(Motion::kArmAgainstTorso) - 1);
+  const TriangleMesh mesh = p.PosedMesh(pose);
+  // Some upper-arm skin lies inside the chest/abdomen skin: there is no gap between them.
+  const auto& label = p.VertexSegment();
+  const PoseTruth t = p.Truth(pose);
+  int inside = 0;
+  for (int v = 0; v < p.VertexCount(); v += 3)
+    if (label[v] == int(SimSegment::kRightArm)) {
+      const Eigen::Vector3d x = mesh.vertices[v].cast<double>();
+      const Eigen::Vector3d c = t.joint_position[int(SimSegment::kChest)];
+      // Horizontal distance to the chest axis smaller than the chest's half width.
+      if ((x - c).head<2>().norm() < 0.15 && x.z() < t.joint_position[int(SimSegment::kNeck)].z()) ++inside;
+    }
+  EXPECT_GT(inside, 5);
+}
+
+TEST(Motion, DeterministicAndNamed) {
+  const Performer& p = AveragePerformer();
+  for (Motion m : EveryMotion()) {
+    EXPECT_EQ(ParseMotion(MotionName(m)), m);
+    const SimPose a = MotionPose(m, p, 37), b = MotionPose(m, p, 37);
+    EXPECT_EQ(a.root_position, b.root_position);
+    for (int s = 0; s < kSimSegmentCount; ++s) EXPECT_EQ(a.local_rotation[s].coeffs(), b.local_rotation[s].coeffs());
+  }
+  EXPECT_THROW(ParseMotion("moonwalk"), InputError);
+}
+
+}  // namespace
+}  // namespace hullcap::sim
