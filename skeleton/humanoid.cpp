@@ -1,0 +1,115 @@
+#include "skeleton/humanoid.h"
+
+#include "rigs/input_error.h"
+
+#include <cmath>
+
+namespace hullcap {
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+HumanoidJointLayout J(const char* name, int parent, int primary_child, const char* axes, std::array<double, 3> lo,
+                      std::array<double, 3> hi) {
+  HumanoidJointLayout l;
+  l.name = name;
+  l.parent = parent;
+  l.primary_child = primary_child;
+  l.axes = axes;
+  l.min_deg = lo;
+  l.max_deg = hi;
+  return l;
+}
+
+}  // namespace
+
+const char* HumanoidJointName(HumanoidJoint j) {
+  static const char* const kNames[kHumanoidJointCount] = {
+      "Hips",     "Spine",       "Chest",     "Neck",      "Head",    "LeftArm", "LeftForeArm", "LeftHand",  "RightArm",
+      "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "LeftFoot", "RightUpLeg", "RightLeg", "RightFoot"};
+  const int i = int(j);
+  return (i >= 0 && i < kHumanoidJointCount) ? kNames[i] : "?";
+}
+
+const std::vector<HumanoidJointLayout>& HumanoidLayout() {
+  // Axes of a fixed frame: Z along the bone, X forward, Y = Z x X (to the performer's right for the
+  // limbs hanging down and for the feet). A positive Y angle turns the bone's end towards +X: elbow
+  // flexion, hip and shoulder flexion, forward bending of the spine and neck; knee flexion is negative.
+  // Hips use flexion first (YXZ) so the Euler singularity sits at 90 degrees of abduction, which a hip
+  // never reaches (squats flex the hip beyond 90). Shoulders move through every Euler singularity, so
+  // their limits are left open; hinges and the spine carry the limits that matter.
+  static const std::vector<HumanoidJointLayout> kLayout = {
+      J("Hips", -1, 1, "ZYX", {-180, -180, -180}, {180, 180, 180}),
+      J("Spine", 0, 2, "XYZ", {-40, -35, -45}, {40, 60, 45}),
+      J("Chest", 1, 3, "XYZ", {-35, -30, -40}, {35, 50, 40}),
+      J("Neck", 2, 4, "XYZ", {-45, -50, -70}, {45, 60, 70}),
+      J("Head", 3, -1, "XYZ", {-35, -45, -50}, {35, 45, 50}),
+      J("LeftArm", 2, 6, "XYZ", {-180, -180, -180}, {180, 180, 180}),
+      J("LeftForeArm", 5, 7, "Y", {-10, 0, 0}, {160, 0, 0}),
+      J("LeftHand", 6, -1, "XYZ", {-45, -85, -100}, {45, 85, 100}),
+      J("RightArm", 2, 9, "XYZ", {-180, -180, -180}, {180, 180, 180}),
+      J("RightForeArm", 8, 10, "Y", {-10, 0, 0}, {160, 0, 0}),
+      J("RightHand", 9, -1, "XYZ", {-45, -85, -100}, {45, 85, 100}),
+      J("LeftUpLeg", 0, 12, "YXZ", {-40, -50, -60}, {140, 50, 60}),
+      J("LeftLeg", 11, 13, "Y", {-160, 0, 0}, {10, 0, 0}),
+      J("LeftFoot", 12, -1, "XYZ", {-35, -55, -35}, {35, 40, 35}),
+      J("RightUpLeg", 0, 15, "YXZ", {-40, -50, -60}, {140, 50, 60}),
+      J("RightLeg", 14, 16, "Y", {-160, 0, 0}, {10, 0, 0}),
+      J("RightFoot", 15, -1, "XYZ", {-35, -55, -35}, {35, 40, 35}),
+  };
+  return kLayout;
+}
+
+Eigen::Matrix3d FixedFrameForBone(const Eigen::Vector3d& bone, const Eigen::Vector3d& forward, const Eigen::Vector3d& up) {
+  const Eigen::Vector3d z = bone.normalized();
+  Eigen::Vector3d ref = forward.normalized();
+  if (std::abs(z.dot(ref)) > std::cos(45.0 * kDeg)) ref = up.normalized();
+  const Eigen::Vector3d x = (ref - ref.dot(z) * z).normalized();
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  return R;
+}
+
+KinematicModel BuildHumanoidModel(const HumanoidLandmarks& lm, const std::vector<HumanoidJointLayout>& layout) {
+  if (int(layout.size()) != kHumanoidJointCount) throw InputError("humanoid layout: expected 17 joints.");
+  if (!lm.forward.allFinite() || !lm.up.allFinite() || lm.forward.norm() < 1e-9 || lm.up.norm() < 1e-9 ||
+      lm.forward.normalized().cross(lm.up.normalized()).norm() < 0.5)
+    throw InputError("humanoid landmarks: 'forward' and 'up' must be finite and far from parallel.");
+  std::vector<JointDefinition> defs(kHumanoidJointCount);
+  for (int i = 0; i < kHumanoidJointCount; ++i) {
+    const HumanoidJointLayout& l = layout[i];
+    JointDefinition& d = defs[i];
+    d.name = l.name;
+    d.parent = l.parent;
+    d.axes = l.axes;
+    for (int k = 0; k < 3; ++k) d.limits[k] = JointLimit{l.min_deg[k] * kDeg, l.max_deg[k] * kDeg};
+    d.origin = lm.joint_centre[i];
+    Eigen::Vector3d end;
+    if (l.primary_child >= 0) {
+      end = lm.joint_centre[l.primary_child];
+    } else if (l.name == "Head") {
+      end = lm.head_top;
+    } else if (l.name == "LeftHand") {
+      end = lm.left_hand_end;
+    } else if (l.name == "RightHand") {
+      end = lm.right_hand_end;
+    } else if (l.name == "LeftFoot") {
+      end = lm.left_toe;
+    } else {
+      end = lm.right_toe;
+    }
+    if (!d.origin.allFinite() || !end.allFinite())
+      throw InputError("humanoid landmarks: joint '" + l.name + "' has a non-finite centre or bone end.");
+    const Eigen::Vector3d bone = end - d.origin;
+    if (bone.norm() < 1e-3)
+      throw InputError("humanoid landmarks: joint '" + l.name + "' has a bone shorter than 1 mm.");
+    d.bone_length = bone.norm();
+    d.world_from_fixed = FixedFrameForBone(bone, lm.forward, lm.up);
+  }
+  return KinematicModel::Build(std::move(defs), "humanoid model");
+}
+
+}  // namespace hullcap
