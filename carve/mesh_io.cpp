@@ -1,0 +1,77 @@
+// The only file of the carve module that includes OpenMesh.
+#include "carve/mesh_io.h"
+
+#include "rigs/input_error.h"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+
+#include <filesystem>
+#include <system_error>
+#include <unistd.h>
+
+namespace hullcap {
+
+namespace {
+using TriMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+
+std::string Extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+}  // namespace
+
+void SaveMesh(const HullMesh& mesh, const std::string& path) {
+  const std::string ext = Extension(path);
+  if (ext != ".ply" && ext != ".obj") throw InputError("mesh file '" + path + "': use a .ply or .obj name");
+  TriMesh tm;
+  std::vector<TriMesh::VertexHandle> handles;
+  handles.reserve(mesh.vertices.size());
+  for (const Eigen::Vector3f& v : mesh.vertices) handles.push_back(tm.add_vertex(TriMesh::Point(v.x(), v.y(), v.z())));
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    // OpenMesh refuses faces that would make an edge non-manifold; the hull mesh has none.
+    tm.add_face(handles[t[0]], handles[t[1]], handles[t[2]]);
+  }
+  // OpenMesh picks the writer by extension: write to "<dir>/.<name>.tmp-<pid><ext>", then rename.
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp = target.parent_path() /
+                                    ("." + target.stem().string() + ".tmp-" + std::to_string(::getpid()) + ext);
+  omlog().disable();  // OpenMesh logs every file it writes
+  OpenMesh::IO::Options opt;
+  if (ext == ".ply") opt += OpenMesh::IO::Options::Binary;
+  if (!OpenMesh::IO::write_mesh(tm, tmp.string(), opt)) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw InputError("could not write mesh file '" + path + "' (disk full or folder not writable?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) throw InputError("could not write mesh file '" + path + "': " + ec.message());
+}
+
+HullMesh LoadMesh(const std::string& path) {
+  TriMesh tm;
+  OpenMesh::IO::Options opt;
+  if (!std::filesystem::exists(path)) throw InputError("mesh file '" + path + "' does not exist");
+  if (!OpenMesh::IO::read_mesh(tm, path, opt)) throw InputError("could not read mesh file '" + path + "'");
+  HullMesh mesh;
+  mesh.vertices.reserve(tm.n_vertices());
+  for (const auto& vh : tm.vertices()) {
+    const TriMesh::Point& p = tm.point(vh);
+    mesh.vertices.emplace_back(p[0], p[1], p[2]);
+  }
+  for (const auto& fh : tm.faces()) {
+    Eigen::Vector3i t;
+    int n = 0;
+    for (const auto& vh : tm.fv_range(fh)) {
+      if (n < 3) t[n] = vh.idx();
+      ++n;
+    }
+    if (n == 3) mesh.triangles.push_back(t);
+  }
+  return mesh;
+}
+
+}  // namespace hullcap
