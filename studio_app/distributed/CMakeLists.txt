@@ -1,0 +1,19 @@
+# Frame-parallel processing of sessions (docs/distributed.md): library hullcap_distributed.
+# With HULLCAP_WITH_MPI the runner spreads frames over the ranks of an MPI job; without it the same
+# interface runs every frame in one process. MPI's headers stay in mpi_frame_runner.cpp.
+set(HULLCAP_DISTRIBUTED_SOURCES
+  fingerprint.cpp frame_ledger.cpp frame_schedule.cpp wire_format.cpp thread_limit.cpp unit_executor.cpp
+  frame_runner.cpp session_digest_stage.cpp)
+if(HULLCAP_WITH_MPI)
+  list(APPEND HULLCAP_DISTRIBUTED_SOURCES mpi_frame_runner.cpp)
+endif()
+hullcap_add_module(NAME distributed
+  SOURCES ${HULLCAP_DISTRIBUTED_SOURCES}
+  PUBLIC_DEPS hullcap_rigs
+  PRIVATE_DEPS TBB::tbb opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json Threads::Threads)
+# Lets the hullcap commands know the runner exists (cmd_batch.cpp).
+target_compile_definitions(hullcap_distributed PUBLIC HULLCAP_HAVE_DISTRIBUTED=1)
+if(HULLCAP_WITH_MPI)
+  target_link_libraries(hullcap_distributed PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(hullcap_distributed PRIVATE HULLCAP_HAVE_MPI=1)
+endif()

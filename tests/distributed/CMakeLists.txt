@@ -1,0 +1,31 @@
+# Tests of the frame runner (studio_app/distributed/, docs/distributed.md).
+if(NOT TARGET hullcap_distributed)
+  return()
+endif()
+# The probe stage: a synthetic per-frame task shared by the tests and bench_distributed.
+add_library(hullcap_distributed_probe STATIC probe_task.cpp)
+target_include_directories(hullcap_distributed_probe PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hullcap_distributed_probe PUBLIC hullcap_distributed hullcap_rigs
+  PRIVATE nlohmann_json::nlohmann_json opencv_core)
+add_executable(distributed_probe distributed_probe.cpp)
+target_link_libraries(distributed_probe PRIVATE hullcap_distributed_probe CLI11::CLI11)
+
+hullcap_add_test(distributed_test
+  SOURCES fingerprint_test.cpp frame_ledger_test.cpp frame_schedule_test.cpp wire_format_test.cpp
+          frame_runner_test.cpp session_digest_stage_test.cpp
+  DEPS hullcap_distributed_probe nlohmann_json::nlohmann_json opencv_core
+  LABELS distributed)
+if(HULLCAP_WITH_MPI)
+  # Runs distributed_probe under mpirun: 3 ranks on this machine, compared with one process.
+  hullcap_add_test(distributed_mpi_test SOURCES distributed_mpi_test.cpp
+    DEPS hullcap_distributed_probe nlohmann_json::nlohmann_json
+    LABELS distributed TIMEOUT 120)
+  add_dependencies(distributed_mpi_test distributed_probe)
+  target_compile_definitions(distributed_mpi_test PRIVATE
+    HULLCAP_MPIEXEC="${MPIEXEC_EXECUTABLE}" HULLCAP_PROBE="$<TARGET_FILE:distributed_probe>")
+  if(TARGET hullcap)
+    # `hullcap batch` itself under mpirun.
+    target_compile_definitions(distributed_mpi_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
+    add_dependencies(distributed_mpi_test hullcap)
+  endif()
+endif()

@@ -1,0 +1,216 @@
+// The distributed path end to end: distributed_probe under `mpirun --oversubscribe -np 3` on this
+// machine, compared byte for byte with one process; a worker rank killed mid-run and the rerun.
+#include "studio_app/distributed/frame_ledger.h"
+#include "studio_app/distributed/frame_runner.h"
+#include "tests/distributed/probe_task.h"
+#include "tests/distributed/test_dirs.h"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+namespace hullcap::distributed {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ScratchDir;
+
+// Starts a program with stdout and stderr appended to `log`.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    ::setpgid(0, 0);  // its own process group, so a hung job can be stopped as a whole
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// The exit code, 128 + signal, or -1 after `timeout` (the job is then killed).
+int Wait(pid_t pid, std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    int status = 0;
+    const pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (std::chrono::steady_clock::now() > end) {
+      ::kill(-pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+std::vector<std::string> MpiRun(int ranks, const std::vector<std::string>& probe_args) {
+  std::vector<std::string> a{HULLCAP_MPIEXEC, "--oversubscribe", "--allow-run-as-root", "-np", std::to_string(ranks),
+                             HULLCAP_PROBE};
+  a.insert(a.end(), probe_args.begin(), probe_args.end());
+  return a;
+}
+
+class MpiRunTest : public ::testing::Test {
+ protected:
+  // A session, and the probe stage's outputs of one process as the reference.
+  void Make(const std::string& dir, int frames) {
+    testing::ProbeSessionOptions so;
+    so.frames = frames;
+    testing::WriteProbeSession(dir, so);
+    auto session = std::make_shared<const Session>(Session::Open(dir));
+    RunOptions ro;
+    ro.mpi = MpiMode::kOff;
+    ro.progress_seconds = 0;
+    std::vector<int> all;
+    for (int f = 0; f < frames; ++f) all.push_back(f);
+    RunFrames(testing::MakeProbeTask(session, {}), all, ro);
+    references[dir] = testing::Snapshot(dir + "/probe");
+    fs::remove_all(dir + "/probe");
+  }
+  int Run(int ranks, const std::vector<std::string>& args, int timeout_s = 60) {
+    return Wait(Spawn(MpiRun(ranks, args), log), std::chrono::seconds(timeout_s));
+  }
+  std::string Log() const { return testing::Slurp(log); }
+  nlohmann::json Stats() const { return nlohmann::json::parse(testing::Slurp(tmp / "stats.json")); }
+
+  ScratchDir tmp{"mpi_run"};
+  std::string log = tmp / "mpirun.log";
+  std::map<std::string, std::map<std::string, std::string>> references;
+};
+
+TEST_F(MpiRunTest, ThreeRanksWriteWhatOneProcessWrites) {
+  const std::string a = tmp / "a", b = tmp / "b";
+  Make(a, 30);
+  Make(b, 7);
+  // Two sessions pooled into one job: dynamic chunks, rank 0 computing too.
+  ASSERT_EQ(Run(3, {"run", a, b, "--sleep-ms", "5", "--stats", tmp / "stats.json"}), 0) << Log();
+  EXPECT_EQ(testing::Snapshot(a + "/probe"), references[a]);
+  EXPECT_EQ(testing::Snapshot(b + "/probe"), references[b]);
+  nlohmann::json st = Stats();
+  EXPECT_TRUE(st.at("used_mpi").get<bool>());
+  EXPECT_EQ(st.at("ranks"), 3);
+  int computed = 0;
+  for (const auto& r : st.at("rank_stats")) {
+    computed += r.at("frames_computed").get<int>();
+    EXPECT_EQ(r.at("threads"), 1) << "3 ranks share 2 cores: one thread each";
+  }
+  EXPECT_EQ(computed, 37);
+  EXPECT_EQ(st.at("tasks")[0].at("computed"), 30);
+
+  // A rerun finds everything valid and rebuilds the same summaries.
+  ASSERT_EQ(Run(3, {"run", a, b, "--stats", tmp / "stats.json"}), 0) << Log();
+  st = Stats();
+  EXPECT_EQ(st.at("tasks")[0].at("reused"), 30);
+  EXPECT_EQ(st.at("tasks")[1].at("reused"), 7);
+  EXPECT_EQ(testing::Snapshot(a + "/probe"), references[a]);
+
+  // Rank 0 only coordinating, fixed chunks, no prefetch: still the same bytes, and rank 0 computes nothing.
+  fs::remove_all(a + "/probe");
+  ASSERT_EQ(Run(3, {"run", a, "--no-coordinator-work", "--no-prefetch", "--chunk", "4", "--stats",
+                    tmp / "stats.json"}),
+            0)
+      << Log();
+  EXPECT_EQ(testing::Snapshot(a + "/probe"), references[a]);
+  st = Stats();
+  EXPECT_EQ(st.at("rank_stats")[0].at("frames_computed"), 0);
+  EXPECT_EQ(st.at("rank_stats")[1].at("frames_computed").get<int>() + st.at("rank_stats")[2].at("frames_computed").get<int>(), 30);
+}
+
+TEST_F(MpiRunTest, WithoutMpirunTheProgramRunsAloneOrAsASingleton) {
+  const std::string a = tmp / "a";
+  Make(a, 6);
+  for (const char* mode : {"auto", "on"}) {
+    fs::remove_all(a + "/probe");
+    ASSERT_EQ(Wait(Spawn({HULLCAP_PROBE, "run", a, "--mpi", mode, "--stats", tmp / "stats.json"}, log),
+                   std::chrono::seconds(60)),
+              0)
+        << Log();
+    EXPECT_EQ(testing::Snapshot(a + "/probe"), references[a]) << mode;
+    EXPECT_EQ(Stats().at("used_mpi").get<bool>(), std::string(mode) == "on");
+  }
+}
+
+TEST_F(MpiRunTest, AKilledWorkerLeavesValidFramesAndARerunFinishes) {
+  const std::string a = tmp / "a";
+  const int frames = 40;
+  Make(a, frames);
+  const std::string records = a + "/probe/frame_records";
+  fs::create_directories(tmp / "pids");
+  const pid_t job = Spawn(MpiRun(3, {"run", a, "--sleep-ms", "60", "--pid-dir", tmp / "pids"}), log);
+  // Wait until a few frames are recorded and rank 1 is known, then kill rank 1.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while ((testing::CountFiles(records, ".json") < 5 || !fs::exists(tmp / "pids/rank1.pid")) &&
+         std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(tmp / "pids/rank1.pid")) << Log();
+  const pid_t victim = std::stoi(testing::Slurp(tmp / "pids/rank1.pid"));
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+  const int code = Wait(job, std::chrono::seconds(60));
+  EXPECT_NE(code, 0) << "mpirun should report the killed rank";
+  ASSERT_NE(code, -1) << "the job hung after a rank was killed\n" << Log();
+
+  // Every recorded frame is complete and equal to the reference; the rest are missing.
+  auto session = std::make_shared<const Session>(Session::Open(a));
+  const FrameTask task = testing::MakeProbeTask(session, {});
+  int recorded = 0;
+  for (int f = 0; f < frames; ++f) {
+    LedgerEntry e;
+    if (CheckLedgerEntry(task, f, task.fingerprint(f), &e).empty()) {
+      ++recorded;
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.bin", f);
+      EXPECT_EQ(testing::Slurp(a + "/probe/" + name), references[a].at(name)) << "frame " << f;
+    }
+  }
+  EXPECT_GE(recorded, 5);
+  EXPECT_LT(recorded, frames) << "the run finished before the kill: the test proves nothing";
+  EXPECT_FALSE(fs::exists(a + "/probe/probe.json"));
+
+  // The same command again computes exactly the missing frames and ends as one process would.
+  ASSERT_EQ(Run(3, {"run", a, "--stats", tmp / "stats.json"}), 0) << Log();
+  const nlohmann::json st = Stats();
+  EXPECT_EQ(st.at("tasks")[0].at("reused"), recorded);
+  EXPECT_EQ(st.at("tasks")[0].at("computed"), frames - recorded);
+  EXPECT_EQ(testing::Snapshot(a + "/probe"), references[a]);  // leftover temporaries swept too
+}
+
+#ifdef HULLCAP_EXE
+// The product command: `hullcap batch` over two sessions, pooled over 3 ranks, against one process.
+TEST_F(MpiRunTest, HullcapBatchDigestUnderMpirunMatchesOneProcess) {
+  const std::string a = tmp / "a", b = tmp / "b";
+  Make(a, 9);
+  Make(b, 4);
+  ASSERT_EQ(Wait(Spawn({HULLCAP_EXE, "batch", a, b, "--stages", "digest", "--quiet"}, log), std::chrono::seconds(60)), 0)
+      << Log();
+  const auto ref_a = testing::Snapshot(a + "/digest"), ref_b = testing::Snapshot(b + "/digest");
+  ASSERT_TRUE(ref_a.count("digest.json")) << Log();
+  fs::remove_all(a + "/digest");
+  fs::remove_all(b + "/digest");
+  std::vector<std::string> args = MpiRun(3, {});
+  args.back() = HULLCAP_EXE;  // in place of the probe
+  for (const std::string& x : {std::string("batch"), a, b, std::string("--stages"), std::string("digest"),
+                               std::string("--stats"), tmp / "stats.json"})
+    args.push_back(x);
+  ASSERT_EQ(Wait(Spawn(args, log), std::chrono::seconds(60)), 0) << Log();
+  EXPECT_EQ(testing::Snapshot(a + "/digest"), ref_a);
+  EXPECT_EQ(testing::Snapshot(b + "/digest"), ref_b);
+  EXPECT_NE(Log().find("3 ranks (MPI)"), std::string::npos) << Log();
+}
+#endif
+
+}  // namespace
+}  // namespace hullcap::distributed
