@@ -26,8 +26,9 @@ std::string StudioOptions::Check() const {
 // centre (the exact inverse of the lens model) and the empty studio without noise.
 struct StudioRenderer::CameraCache {
   std::vector<float> normalized;  // x, y per pixel, row-major
-  cv::Mat background;             // CV_32FC3 BGR, 0..255
+  cv::Mat background;             // CV_16UC3 BGR in 1/64 of an 8-bit level
 };
+constexpr float kBackgroundScale = 64.0f;
 
 // One posed body, shared by all cameras of a frameset.
 struct StudioRenderer::Scene {
@@ -59,22 +60,55 @@ StudioRenderer::StudioRenderer(const Rig& rig, const StudioOptions& options)
   cache_once_ = std::make_shared<std::vector<std::once_flag>>(rig.cameras.size());
 }
 
+namespace {
+
+// Camera::PixelToNormalized's Gauss-Newton iteration, started from a neighbouring pixel's solution:
+// the same root to ~1e-15, in two or three steps instead of many.
+Eigen::Vector2d Undistort(const Camera& cam, const Eigen::Vector2d& uv, Eigen::Vector2d x0) {
+  const double yd = (uv.y() - cam.K(1, 2)) / cam.K(1, 1);
+  const double xd = (uv.x() - cam.K(0, 2) - cam.K(0, 1) * yd) / cam.K(0, 0);
+  if (!cam.HasDistortion()) return {xd, yd};
+  const double k1 = cam.dist[0], k2 = cam.dist[1], p1 = cam.dist[2], p2 = cam.dist[3], k3 = cam.dist[4];
+  double x = x0.x(), y = x0.y();
+  for (int it = 0; it < 30; ++it) {
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double dradial = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);
+    const double fx = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x) - xd;
+    const double fy = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y - yd;
+    const double j00 = radial + 2.0 * x * x * dradial + 2.0 * p1 * y + 6.0 * p2 * x;
+    const double j01 = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y;
+    const double j11 = radial + 2.0 * y * y * dradial + 6.0 * p1 * y + 2.0 * p2 * x;
+    const double det = j00 * j11 - j01 * j01;
+    if (std::abs(det) < 1e-15) return cam.PixelToNormalized(uv);
+    const double dx = (j11 * fx - j01 * fy) / det, dy = (-j01 * fx + j00 * fy) / det;
+    x -= dx;
+    y -= dy;
+    if (dx * dx + dy * dy < 1e-28) break;
+  }
+  return {x, y};
+}
+
+}  // namespace
+
 const StudioRenderer::CameraCache& StudioRenderer::Cache(int camera) const {
   std::call_once((*cache_once_)[camera], [&] {
     const Camera& cam = rig_.cameras[camera];
     auto cache = std::make_unique<CameraCache>();
     const int W = cam.width, H = cam.height;
     cache->normalized.resize(std::size_t(2) * W * H);
-    cache->background.create(H, W, CV_32FC3);
+    cache->background.create(H, W, CV_16UC3);
     const StudioGeometry studio = StudioGeometry::For(rig_);
     const Eigen::Vector3d C = cam.Centre();
     const Eigen::Matrix3d Rt = cam.cam_from_world_R.transpose();
     const double half_diag2 = 0.25 * (double(W) * W + double(H) * H);
     const bool uneven = options_.uneven_lighting;
     tbb::parallel_for(0, H, [&](int v) {
-      float* bg = cache->background.ptr<float>(v);
+      std::uint16_t* bg = cache->background.ptr<std::uint16_t>(v);
+      Eigen::Vector2d guess = cam.PixelToNormalized(Eigen::Vector2d(0, v));
       for (int u = 0; u < W; ++u) {
-        const Eigen::Vector2d xn = cam.PixelToNormalized(Eigen::Vector2d(u, v));
+        const Eigen::Vector2d xn = Undistort(cam, Eigen::Vector2d(u, v), guess);
+        guess = xn;
         cache->normalized[2 * (std::size_t(v) * W + u)] = float(xn.x());
         cache->normalized[2 * (std::size_t(v) * W + u) + 1] = float(xn.y());
         const Eigen::Vector3d dir = (Rt * Eigen::Vector3d(xn.x(), xn.y(), 1.0)).normalized();
@@ -83,9 +117,8 @@ const StudioRenderer::CameraCache& StudioRenderer::Cache(int camera) const {
           const double du = u - cam.cx(), dv = v - cam.cy();
           c *= float(1.0 - 0.22 * (du * du + dv * dv) / half_diag2);  // vignetting
         }
-        bg[3 * u] = c.x();
-        bg[3 * u + 1] = c.y();
-        bg[3 * u + 2] = c.z();
+        for (int ch = 0; ch < 3; ++ch)
+          bg[3 * u + ch] = std::uint16_t(std::lround(std::clamp(c[ch], 0.0f, 255.0f) * kBackgroundScale));
       }
     });
     (*caches_)[camera] = std::move(cache);
@@ -178,31 +211,33 @@ Projected Project(const Camera& cam, const TriangleMesh& mesh) {
 }
 
 // Z-buffered rasterisation in normalised image coordinates: a pixel belongs to a triangle when its
-// centre's undistorted coordinate lies inside the (straight-edged) projected triangle.
+// centre's undistorted coordinate lies inside the (straight-edged) projected triangle. Buffers
+// cover `area` (image pixels) only; id is -1 where no triangle covers the pixel centre.
 void Rasterise(const Camera& cam, const std::vector<float>& normalized, const TriangleMesh& mesh, const Projected& p,
-               std::vector<float>* depth, std::vector<int>* id, cv::Rect* bounds) {
-  const int W = cam.width, H = cam.height;
-  depth->assign(std::size_t(W) * H, 0.0f);  // 1/z, 0 = nothing
-  id->assign(std::size_t(W) * H, -1);
-  int umin = W, vmin = H, umax = -1, vmax = -1;
+               const cv::Rect& area, std::vector<float>* depth, std::vector<int>* id) {
+  const int W = cam.width, AW = area.width;
+  depth->assign(std::size_t(area.area()), 0.0f);  // 1/z, 0 = nothing
+  id->assign(std::size_t(area.area()), -1);
+  const int ax0 = area.x, ay0 = area.y, ax1 = area.x + area.width - 1, ay1 = area.y + area.height - 1;
   for (int ti = 0; ti < int(mesh.triangles.size()); ++ti) {
     const auto& t = mesh.triangles[ti];
     const int a = t[0], b = t[1], c = t[2];
     if (!p.ok[a] || !p.ok[b] || !p.ok[c]) continue;
     const float x0 = p.xn[a], y0 = p.yn[a], x1 = p.xn[b], y1 = p.yn[b], x2 = p.xn[c], y2 = p.yn[c];
-    const float area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
-    if (!(area < 0.0f)) continue;  // back-facing or edge-on: a closed surface's front faces cover it
+    const float area2 = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
+    if (!(area2 < 0.0f)) continue;  // back-facing or edge-on: a closed surface's front faces cover it
     const float fu0 = std::min({p.u[a], p.u[b], p.u[c]}), fu1 = std::max({p.u[a], p.u[b], p.u[c]});
     const float fv0 = std::min({p.v[a], p.v[b], p.v[c]}), fv1 = std::max({p.v[a], p.v[b], p.v[c]});
     // One pixel of padding covers the lens's bending of the edges within a triangle's extent.
-    const int u0 = std::max(0, int(std::floor(fu0)) - 1), u1 = std::min(W - 1, int(std::ceil(fu1)) + 1);
-    const int v0 = std::max(0, int(std::floor(fv0)) - 1), v1 = std::min(H - 1, int(std::ceil(fv1)) + 1);
+    const int u0 = std::max(ax0, int(std::floor(fu0)) - 1), u1 = std::min(ax1, int(std::ceil(fu1)) + 1);
+    const int v0 = std::max(ay0, int(std::floor(fv0)) - 1), v1 = std::min(ay1, int(std::ceil(fv1)) + 1);
     if (u0 > u1 || v0 > v1) continue;
-    const float inv = 1.0f / area;
+    const float inv = 1.0f / area2;
+    const float iz0 = p.iz[a] * inv, iz1 = p.iz[b] * inv, iz2 = p.iz[c] * inv;
     for (int v = v0; v <= v1; ++v) {
       const float* nrm = &normalized[2 * (std::size_t(v) * W)];
-      float* drow = &(*depth)[std::size_t(v) * W];
-      int* irow = &(*id)[std::size_t(v) * W];
+      float* drow = &(*depth)[std::size_t(v - ay0) * AW - ax0];
+      int* irow = &(*id)[std::size_t(v - ay0) * AW - ax0];
       for (int u = u0; u <= u1; ++u) {
         const float x = nrm[2 * u], y = nrm[2 * u + 1];
         // Edge functions, all <= 0 inside for this (clockwise in x-right/y-down) orientation.
@@ -210,25 +245,24 @@ void Rasterise(const Camera& cam, const std::vector<float>& normalized, const Tr
         const float w1 = (x0 - x2) * (y - y2) - (y0 - y2) * (x - x2);
         const float w2 = (x1 - x0) * (y - y0) - (y1 - y0) * (x - x0);
         if (w0 > 0.0f || w1 > 0.0f || w2 > 0.0f) continue;
-        const float iz = (w0 * p.iz[a] + w1 * p.iz[b] + w2 * p.iz[c]) * inv;
+        const float iz = w0 * iz0 + w1 * iz1 + w2 * iz2;
         if (iz > drow[u]) {
           drow[u] = iz;
           irow[u] = ti;
-          umin = std::min(umin, u), umax = std::max(umax, u), vmin = std::min(vmin, v), vmax = std::max(vmax, v);
         }
       }
     }
   }
-  *bounds = umax >= 0 ? cv::Rect(umin, vmin, umax - umin + 1, vmax - vmin + 1) : cv::Rect();
 }
 
 // Lights (world directions towards the light) and levels.
 const Eigen::Vector3f kKey = Eigen::Vector3f(0.35f, -0.55f, 0.76f).normalized();
 const Eigen::Vector3f kFill = Eigen::Vector3f(-0.5f, 0.6f, 0.3f).normalized();
 
+// Colours the body pixels of `work` (roi-sized, BGR float) from the id buffer (roi-sized).
 void Shade(const Camera& cam, const std::vector<float>& normalized, const StudioRenderer::Scene& scene,
            const Projected& p, const std::vector<int>& id, const cv::Rect& roi, bool spill, const cv::Mat& background,
-           cv::Mat* work /* CV_32FC3, roi-sized */) {
+           cv::Mat* work) {
   const int W = cam.width;
   const Eigen::Vector3f C = cam.Centre().cast<float>();
   cv::Mat dist;
@@ -236,15 +270,15 @@ void Shade(const Camera& cam, const std::vector<float>& normalized, const Studio
     cv::Mat body(roi.height + 2, roi.width + 2, CV_8UC1, cv::Scalar(0));
     for (int v = 0; v < roi.height; ++v)
       for (int u = 0; u < roi.width; ++u)
-        body.at<std::uint8_t>(v + 1, u + 1) = id[std::size_t(v + roi.y) * W + u + roi.x] >= 0 ? 255 : 0;
+        body.at<std::uint8_t>(v + 1, u + 1) = id[std::size_t(v) * roi.width + u] >= 0 ? 255 : 0;
     cv::distanceTransform(body, dist, cv::DIST_L2, 3);
   }
   for (int v = 0; v < roi.height; ++v) {
     float* out = work->ptr<float>(v);
     for (int u = 0; u < roi.width; ++u) {
-      const std::size_t pix = std::size_t(v + roi.y) * W + u + roi.x;
-      const int ti = id[pix];
+      const int ti = id[std::size_t(v) * roi.width + u];
       if (ti < 0) continue;
+      const std::size_t pix = std::size_t(v + roi.y) * W + u + roi.x;
       const auto& t = scene.mesh.triangles[ti];
       const int a = t[0], b = t[1], c = t[2];
       const float x = normalized[2 * pix], y = normalized[2 * pix + 1];
@@ -255,20 +289,21 @@ void Shade(const Camera& cam, const std::vector<float>& normalized, const Studio
       float l2 = ((x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)) * p.iz[c];
       const float sum = l0 + l1 + l2;
       if (sum != 0.0f) l0 /= sum, l1 /= sum, l2 /= sum;
-      Eigen::Vector3f n = (l0 * scene.normals[a] + l1 * scene.normals[b] + l2 * scene.normals[c]).normalized();
+      const Eigen::Vector3f n = (l0 * scene.normals[a] + l1 * scene.normals[b] + l2 * scene.normals[c]).normalized();
       const Eigen::Vector3f albedo = l0 * scene.performer->VertexColour(a) + l1 * scene.performer->VertexColour(b) +
                                      l2 * scene.performer->VertexColour(c);
-      const Eigen::Vector3f X = l0 * scene.mesh.vertices[a] + l1 * scene.mesh.vertices[b] + l2 * scene.mesh.vertices[c];
       const float light = 0.38f + 0.62f * std::max(0.0f, n.dot(kKey)) + 0.18f * std::max(0.0f, n.dot(kFill));
       Eigen::Vector3f col = albedo * light;
       if (spill) {
         // Blue light bounced from the screen: strongest at the outline and on grazing surfaces.
+        const Eigen::Vector3f X = l0 * scene.mesh.vertices[a] + l1 * scene.mesh.vertices[b] + l2 * scene.mesh.vertices[c];
         const Eigen::Vector3f view = (C - X).normalized();
         const float rim = 1.0f - std::abs(n.dot(view));
         const float d = dist.at<float>(v + 1, u + 1);
         const float s = std::min(0.45f, 0.28f * std::exp(-(d - 1.0f) / 1.5f) + 0.12f * rim * rim * rim);
-        const float* bg = background.ptr<float>(v + roi.y) + 3 * (u + roi.x);
-        col = (1.0f - s) * col + s * Eigen::Vector3f(bg[0], bg[1], bg[2]);
+        const std::uint16_t* bg = background.ptr<std::uint16_t>(v + roi.y) + 3 * (u + roi.x);
+        const Eigen::Vector3f screen(bg[0], bg[1], bg[2]);
+        col = (1.0f - s) * col + (s / kBackgroundScale) * screen;
       }
       out[3 * u] = col.x();
       out[3 * u + 1] = col.y();
@@ -278,13 +313,14 @@ void Shade(const Camera& cam, const std::vector<float>& normalized, const Studio
 }
 
 void ApplyShadow(const Camera& cam, const std::vector<float>& normalized, const StudioRenderer::Scene& scene,
-                 const StudioGeometry& studio, const cv::Rect& roi, cv::Mat* work) {
+                 const StudioGeometry& studio, const cv::Rect& roi, const cv::Rect& shadow, cv::Mat* work) {
   const Eigen::Vector3d C = cam.Centre();
   const Eigen::Matrix3d Rt = cam.cam_from_world_R.transpose();
-  for (int v = 0; v < roi.height; ++v) {
-    float* out = work->ptr<float>(v);
-    for (int u = 0; u < roi.width; ++u) {
-      const std::size_t pix = std::size_t(v + roi.y) * cam.width + u + roi.x;
+  const cv::Rect area = shadow & roi;
+  for (int v = area.y; v < area.y + area.height; ++v) {
+    float* out = work->ptr<float>(v - roi.y);
+    for (int u = area.x; u < area.x + area.width; ++u) {
+      const std::size_t pix = std::size_t(v) * cam.width + u;
       const Eigen::Vector3d dir = Rt * Eigen::Vector3d(normalized[2 * pix], normalized[2 * pix + 1], 1.0);
       Eigen::Vector3d hit;
       if (!FloorHit(studio, C, dir, &hit)) continue;
@@ -296,7 +332,8 @@ void ApplyShadow(const Camera& cam, const std::vector<float>& normalized, const 
       }
       if (shade <= 0) continue;
       const float f = float(1.0 - std::min(0.8, shade));
-      out[3 * u] *= f, out[3 * u + 1] *= f, out[3 * u + 2] *= f;
+      float* o = out + 3 * (u - roi.x);
+      o[0] *= f, o[1] *= f, o[2] *= f;
     }
   }
 }
@@ -308,9 +345,9 @@ cv::Rect ShadowBounds(const Camera& cam, const StudioRenderer::Scene& scene) {
   for (const auto& b : scene.shadow)
     for (int i = 0; i < 16; ++i) {
       const double a = 2 * 3.14159265358979323846 * i / 16;
-      const Eigen::Vector3d p(b.mean.x() + b.reach * 1.1 * std::cos(a), b.mean.y() + b.reach * 1.1 * std::sin(a), 0.0);
+      const Eigen::Vector3d q(b.mean.x() + b.reach * 1.1 * std::cos(a), b.mean.y() + b.reach * 1.1 * std::sin(a), 0.0);
       Eigen::Vector2d uv;
-      if (!cam.Project(p, &uv)) return cv::Rect(0, 0, cam.width, cam.height);
+      if (!cam.Project(q, &uv)) return cv::Rect(0, 0, cam.width, cam.height);
       umin = std::min(umin, uv.x()), umax = std::max(umax, uv.x()), vmin = std::min(vmin, uv.y()),
       vmax = std::max(vmax, uv.y());
       any = true;
@@ -323,6 +360,7 @@ cv::Rect ShadowBounds(const Camera& cam, const StudioRenderer::Scene& scene) {
 }
 
 // Adds sensor noise and quantises: noise depends only on (key, pixel), never on evaluation order.
+// Pixels inside `roi` come from `work` (float BGR), the rest from the background.
 void Quantise(const cv::Mat& background, const cv::Mat& work, const cv::Rect& roi, double sigma, std::uint64_t key,
               cv::Mat* out) {
   const float* table = GaussianTable();
@@ -332,18 +370,21 @@ void Quantise(const cv::Mat& background, const cv::Mat& work, const cv::Rect& ro
   std::array<float, 256> level_sigma;
   for (int l = 0; l < 256; ++l) level_sigma[l] = float(sigma * std::sqrt(0.4 + 0.6 * l / 128.0));
   const bool noisy = sigma > 0;
-  tbb::parallel_for(0, H, [&](int v) {
-    const float* bg = background.ptr<float>(v);
-    const bool in_rows = v >= roi.y && v < roi.y + roi.height;
-    const float* wk = in_rows ? work.ptr<float>(v - roi.y) : nullptr;
-    std::uint8_t* o = out->ptr<std::uint8_t>(v);
-    for (int u = 0; u < W; ++u) {
-      const float* src = (in_rows && u >= roi.x && u < roi.x + roi.width) ? wk + 3 * (u - roi.x) : bg + 3 * u;
-      const std::uint64_t h = noisy ? Hash64(key, std::uint64_t(v) * W + u) : 0;
-      for (int ch = 0; ch < 3; ++ch) {
-        float x = src[ch];
-        if (noisy) x += level_sigma[std::clamp(int(x), 0, 255)] * table[(h >> (16 * ch)) & 0xffff];
-        o[3 * u + ch] = std::uint8_t(std::clamp(int(x + 0.5f), 0, 255));
+  const float to_level = 1.0f / kBackgroundScale;
+  tbb::parallel_for(tbb::blocked_range<int>(0, H, 16), [&](const tbb::blocked_range<int>& rows) {
+    for (int v = rows.begin(); v < rows.end(); ++v) {
+      const std::uint16_t* bg = background.ptr<std::uint16_t>(v);
+      const bool in_rows = v >= roi.y && v < roi.y + roi.height;
+      const float* wk = in_rows ? work.ptr<float>(v - roi.y) : nullptr;
+      std::uint8_t* o = out->ptr<std::uint8_t>(v);
+      for (int u = 0; u < W; ++u) {
+        const bool in_roi = in_rows && u >= roi.x && u < roi.x + roi.width;
+        const std::uint64_t h = noisy ? Hash64(key, std::uint64_t(v) * W + u) : 0;
+        for (int ch = 0; ch < 3; ++ch) {
+          float x = in_roi ? wk[3 * (u - roi.x) + ch] : bg[3 * u + ch] * to_level;
+          if (noisy) x += level_sigma[std::clamp(int(x), 0, 255)] * table[(h >> (16 * ch)) & 0xffff];
+          o[3 * u + ch] = std::uint8_t(std::clamp(int(x + 0.5f), 0, 255));
+        }
       }
     }
   });
@@ -359,6 +400,7 @@ RenderedView StudioRenderer::RenderScenes(int camera, const std::vector<Scene>& 
   const int W = cam.width, H = cam.height;
   // Project once per scene; the region of interest is everything the body or its shadow touches.
   std::vector<Projected> projected;
+  std::vector<cv::Rect> shadow;
   cv::Rect roi;
   for (const Scene& s : scenes) {
     projected.push_back(Project(cam, s.mesh));
@@ -366,40 +408,41 @@ RenderedView StudioRenderer::RenderScenes(int camera, const std::vector<Scene>& 
     float u0 = 1e9f, v0 = 1e9f, u1 = -1e9f, v1 = -1e9f;
     for (std::size_t i = 0; i < p.ok.size(); ++i)
       if (p.ok[i]) u0 = std::min(u0, p.u[i]), u1 = std::max(u1, p.u[i]), v0 = std::min(v0, p.v[i]), v1 = std::max(v1, p.v[i]);
-    cv::Rect body;
     if (u1 >= u0) {
       const int a = std::max(0, int(std::floor(u0)) - 6), b = std::min(W - 1, int(std::ceil(u1)) + 6);
       const int c = std::max(0, int(std::floor(v0)) - 6), d = std::min(H - 1, int(std::ceil(v1)) + 6);
-      if (a <= b && c <= d) body = cv::Rect(a, c, b - a + 1, d - c + 1);
+      if (a <= b && c <= d) roi |= cv::Rect(a, c, b - a + 1, d - c + 1);
     }
-    roi |= body;
-    roi |= ShadowBounds(cam, s);
+    shadow.push_back(options_.contact_shadow ? ShadowBounds(cam, s) : cv::Rect());
+    roi |= shadow.back();
   }
   roi &= cv::Rect(0, 0, W, H);
-  cv::Mat accum(std::max(1, roi.height), std::max(1, roi.width), CV_32FC3, cv::Scalar::all(0));
-  std::vector<float> depth;
-  std::vector<int> id;
-  const int middle = int(scenes.size()) / 2;
-  for (int si = 0; si < int(scenes.size()); ++si) {
-    const Scene& s = scenes[si];
-    cv::Rect drawn;
-    Rasterise(cam, cache.normalized, s.mesh, projected[si], &depth, &id, &drawn);
-    if (si == middle) {
-      view.true_mask.create(H, W, CV_8UC1);
-      for (int v = 0; v < H; ++v) {
-        std::uint8_t* m = view.true_mask.ptr<std::uint8_t>(v);
-        const int* row = &id[std::size_t(v) * W];
-        for (int u = 0; u < W; ++u) m[u] = row[u] >= 0 ? 255 : 0;
+  view.true_mask = cv::Mat::zeros(H, W, CV_8UC1);
+  cv::Mat accum;
+  if (roi.area() > 0) {
+    std::vector<float> depth;
+    std::vector<int> id;
+    const int middle = int(scenes.size()) / 2;
+    for (int si = 0; si < int(scenes.size()); ++si) {
+      const Scene& s = scenes[si];
+      Rasterise(cam, cache.normalized, s.mesh, projected[si], roi, &depth, &id);
+      if (si == middle)
+        for (int v = 0; v < roi.height; ++v) {
+          std::uint8_t* m = view.true_mask.ptr<std::uint8_t>(v + roi.y) + roi.x;
+          const int* row = &id[std::size_t(v) * roi.width];
+          for (int u = 0; u < roi.width; ++u) m[u] = row[u] >= 0 ? 255 : 0;
+        }
+      cv::Mat work;
+      cache.background(roi).convertTo(work, CV_32FC3, 1.0 / kBackgroundScale);
+      if (options_.contact_shadow) ApplyShadow(cam, cache.normalized, s, studio, roi, shadow[si], &work);
+      Shade(cam, cache.normalized, s, projected[si], id, roi, options_.blue_spill, cache.background, &work);
+      if (si == 0) {
+        accum = work;
+      } else {
+        accum += work;
       }
     }
-    if (roi.area() == 0) continue;
-    cv::Mat work = cache.background(roi).clone();
-    if (options_.contact_shadow) ApplyShadow(cam, cache.normalized, s, studio, roi, &work);
-    Shade(cam, cache.normalized, s, projected[si], id, roi, options_.blue_spill, cache.background, &work);
-    accum += work;
-  }
-  if (roi.area() > 0) {
-    accum *= 1.0 / double(scenes.size());
+    if (scenes.size() > 1) accum *= 1.0 / double(scenes.size());
     if (options_.lens_blur_sigma > 0) {
       // Lens blur inside the region; the background outside it is smooth, so no seam appears.
       const int k = 2 * int(std::ceil(3 * options_.lens_blur_sigma)) + 1;
