@@ -1,0 +1,18 @@
+# Capture tests: pure parts (pixel formats, checksums, profiles, frameset assembly, trigger clock),
+# the raw recording (crash replay, full disk), the simulated studio through Aravis fake cameras,
+# GigE Vision on loopback in a private network namespace, and a real SIGKILL of a recorder.
+set(HULLCAP_CAPTURE_TEST_DEPS hullcap_capture hullcap_rigs opencv_core opencv_imgproc)
+
+hullcap_add_test(capture_unit_test
+  SOURCES pixel_format_test.cpp crc32c_test.cpp capture_profile_test.cpp frameset_assembler_test.cpp
+          trigger_clock_test.cpp
+  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 60 LABELS capture)
+
+hullcap_add_test(capture_recording_test
+  SOURCES recording_test.cpp namespace_runner.cpp
+  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 60 LABELS capture)
+
+hullcap_add_test(capture_studio_test
+  SOURCES simulated_studio_test.cpp namespace_runner.cpp
+  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture)
+target_compile_definitions(capture_studio_test PRIVATE HULLCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
