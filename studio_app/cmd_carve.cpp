@@ -1,0 +1,72 @@
+// hullcap carve <session>: the visual hull of every frame from the session's silhouettes.
+#include "studio_app/commands.h"
+
+#include "carve/session_carver.h"
+
+#include <cstdio>
+#include <iostream>
+
+namespace hullcap::app {
+
+namespace {
+
+void ProgressBar(int done, int total) {
+  const int width = 40;
+  const int filled = total > 0 ? done * width / total : width;
+  std::fprintf(stderr, "\r  carving [%s%s] %d/%d frames", std::string(std::size_t(filled), '#').c_str(),
+               std::string(std::size_t(width - filled), ' ').c_str(), done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+void AddCarveCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("carve", "Carve per-frame visual hulls from a session's silhouettes into <session>/hulls");
+  auto session = std::make_shared<std::string>();
+  auto opt = std::make_shared<SessionCarveOptions>();
+  auto carver = std::make_shared<std::string>("octree");
+  auto no_mesh = std::make_shared<bool>(false);
+  cmd->add_option("session", *session, "Session folder (with silhouettes/ from 'hullcap key')")->required();
+  cmd->add_option("--voxel", opt->carve.voxel_size, "Voxel edge in metres (0.005 for scans)")->capture_default_str();
+  cmd->add_option("--tolerate", opt->carve.max_rejections,
+                  "Keep voxels rejected by at most this many cameras (1 survives one bad silhouette)")
+      ->capture_default_str();
+  cmd->add_option("--min-views", opt->carve.min_views, "Cameras that must see a voxel")->capture_default_str();
+  cmd->add_option("--threshold", opt->carve.accept_threshold,
+                  "Silhouette value (bilinear, 0..1) at which a camera accepts a voxel centre")
+      ->capture_default_str();
+  cmd->add_option("--dilate", opt->carve.dilate_pixels, "Dilate silhouettes by this many pixels first")->capture_default_str();
+  cmd->add_option("--carver", *carver, "octree or dense (the slow reference)")->capture_default_str();
+  cmd->add_option("--first", opt->first_frame, "First frame (-1 = the session's first)")->capture_default_str();
+  cmd->add_option("--count", opt->frame_count, "Number of frames (-1 = all)")->capture_default_str();
+  cmd->add_option("--out", opt->out_dir, "Output folder (default <session>/hulls)");
+  cmd->add_flag("--obj", opt->write_obj, "Also write each mesh as <frame>.obj");
+  cmd->add_flag("--no-mesh", *no_mesh, "Write no meshes (occupancy and surface points only)");
+  cmd->callback([session, opt, carver, no_mesh] {
+    opt->carve.carver = ParseCarverKind(*carver);
+    if (*no_mesh) {
+      opt->carve.mesh = false;
+      opt->write_ply = opt->write_obj = false;
+    }
+    std::cout << "carve: " << *session << " (" << ToString(opt->carve.carver) << ", " << opt->carve.voxel_size * 100
+              << " cm voxels, tolerate " << opt->carve.max_rejections << ")\n";
+    const SessionCarveResult r = CarveSession(*session, *opt, ProgressBar);
+    std::cout << r.Summary() << "\n";
+    int shown = 0;
+    for (const FrameCarveRecord& rec : r.records) {
+      if (!rec.flagged || shown >= 10) continue;
+      ++shown;
+      std::string why = rec.result.reason;
+      for (const UnknownCamera& u : rec.unknown_cameras)
+        why += (why.empty() ? "" : "; ") + u.camera + " silhouette " + u.why;
+      std::cout << "  frame " << rec.frame << " flagged: " << why << "\n";
+    }
+    if (r.flagged > shown) std::cout << "  ... " << (r.flagged - shown) << " more flagged frames in " << r.out_dir << "/carve.json\n";
+    std::cout << "wrote " << r.out_dir << "/carve.json and carve_options.json (" << r.seconds << " s)\n";
+  });
+}
+
+}  // namespace
+
+HULLCAP_COMMAND(carve, AddCarveCommand);
+
+}  // namespace hullcap::app
