@@ -9,11 +9,20 @@
 #include "sim/studio_renderer.h"
 
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 namespace {
 
 using namespace hullcap;
 using namespace hullcap::sim;
+
+// CPU seconds used by the whole process (all threads): on a loaded machine wall time is not
+// telling, process CPU time per iteration divided by the core count is the idle-machine wall time.
+double ProcessCpuSeconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 const Performer& SharedPerformer() {
   static const Performer p{PerformerOptions{}};
@@ -36,10 +45,12 @@ void BM_Frameset(benchmark::State& state) {
   const Performer& p = SharedPerformer();
   renderer.RenderFrameset(p, p.RestPose(), 0);  // builds the per-camera caches
   int frame = 0;
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     const SimPose pose = MotionPose(Motion::kGestures, p, 30 + (frame++ % 100));
     benchmark::DoNotOptimize(renderer.RenderFrameset(p, pose, std::uint64_t(frame)));
   }
+  state.counters["process_cpu_s"] = (ProcessCpuSeconds() - cpu0) / double(state.iterations());
   state.counters["cameras"] = rig.CameraCount();
   state.counters["triangles"] = double(p.Triangles().size());
 }
