@@ -4,5 +4,5 @@ if(HULLCAP_SKELETON_SOURCES)
   hullcap_add_module(NAME skeleton
     SOURCES ${HULLCAP_SKELETON_SOURCES}
     PUBLIC_DEPS hullcap_rigs Eigen3::Eigen
-    PRIVATE_DEPS TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+    PRIVATE_DEPS hullcap_carve TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 endif()
