@@ -153,7 +153,9 @@ BodyModel MakeBodyModel(const PerformerOptions& o) {
   const V X = V::UnitX(), Y = V::UnitY(), Z = V::UnitZ();
   const double hw = f_hipw, sw = f_shoulderw;
   // Torso, front-to-back flattened.
-  add(SimSegment::kHips, V(-0.042 * hw, 0.010, -0.005), V(0.042 * hw, 0.010, -0.005), 0.060, 0.060, g_torso);
+  add(SimSegment::kHips, V(-0.040 * hw, 0.005, 0.0), V(0.040 * hw, 0.005, 0.0), 0.056, 0.056, g_torso);
+  for (double sx : {-1.0, 1.0})  // buttocks
+    add(SimSegment::kHips, V(sx * 0.045 * hw, 0.022, -0.005), V(sx * 0.047 * hw, 0.020, -0.045), 0.050, 0.044, g_torso);
   add(SimSegment::kHips, V(0, 0, 0.0), V(0, 0, 0.060), 0.080, 0.079, g_torso, Y, 0.72);
   add(SimSegment::kSpine, V(0, -0.012, 0.0), V(0, -0.012, 0.090 * f_trunk), 0.079, 0.083, g_torso, Y, 0.70 + belly);
   add(SimSegment::kChest, V(0, -0.005, 0.0), V(0, -0.005, 0.065 * f_trunk), 0.086 * sw, 0.088 * sw, g_torso, Y, 0.68);
@@ -168,8 +170,9 @@ BodyModel MakeBodyModel(const PerformerOptions& o) {
     const double sx = side == 0 ? 1.0 : -1.0;
     const SimSegment sh = side == 0 ? SimSegment::kLeftShoulder : SimSegment::kRightShoulder;
     const SimSegment arm = SimSegment(S(sh) + 1), fore = SimSegment(S(sh) + 2), hand = SimSegment(S(sh) + 3);
-    add(sh, V(sx * 0.010 * sw, 0.020, -0.010), V(sx * 0.075 * sw, 0.020, -0.005), 0.036, 0.034, g_torso);
-    add(arm, V(0, 0, 0), V(0, 0, -0.186 * f_uparm), 0.033, 0.025, g_limb);
+    add(sh, V(sx * 0.010 * sw, 0.020, -0.012), V(sx * 0.072 * sw, 0.020, -0.008), 0.034, 0.032, g_torso);
+    // Upper arm: the deltoid's top stays at shoulder height while the arm hangs.
+    add(arm, V(0, 0, -0.018), V(0, 0, -0.186 * f_uparm), 0.034, 0.025, g_limb);
     add(fore, V(0, 0, 0), V(0, 0, -0.146 * f_forearm), 0.025, 0.0165, g_limb);
     // Mitten hand, thin across the palm (palms face the thighs at rest).
     add(hand, V(0, 0, -0.015 * f_hand), V(0, 0, -0.083 * f_hand), 0.025 * f_hand, 0.021 * f_hand, 1.0, X, 0.36);

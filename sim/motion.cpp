@@ -288,8 +288,8 @@ Frame ArmAgainstTorso(double t) {
   // Right upper arm pressed into the side of the chest, forearm across the belly.
   one[Arm(R, kArmAbd)] = -2;
   one[Arm(R, kArmFlex)] = 8;
-  one[Arm(R, kArmRot)] = -55;
-  one[Arm(R, kElbow)] = 95;
+  one[Arm(R, kArmRot)] = -82;
+  one[Arm(R, kElbow)] = 105;
   both = one;
   both[Arm(L, kArmAbd)] = -3;  // left arm hanging pressed against the left side
   both[Arm(L, kArmFlex)] = 2;

@@ -268,8 +268,14 @@ Performer::Performer(const PerformerOptions& options) : options_(options) {
     const int s = impl->label[v];
     const Eigen::Vector3d local = B.R[s].conjugate() * (mesh.vertices[v].cast<double>() - B.p[s]);
     Eigen::Vector3f c = shirt;
+    // The waistband is a level line between shirt and trousers, whatever the nearest piece.
+    const double waist = B.p[S(SimSegment::kSpine)].z() + 0.012 * H;
+    const bool trunk = s == S(SimSegment::kHips) || s == S(SimSegment::kSpine) || s == S(SimSegment::kChest);
+    if (trunk) {
+      impl->colour[v] = mesh.vertices[v].z() < waist ? trousers : shirt;
+      continue;
+    }
     switch (SimSegment(s)) {
-      case SimSegment::kHips:
       case SimSegment::kLeftUpLeg:
       case SimSegment::kRightUpLeg: c = trousers; break;
       case SimSegment::kLeftLeg:
