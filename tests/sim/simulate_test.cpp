@@ -5,6 +5,7 @@
 #include "rigs/input_error.h"
 #include "rigs/occupancy_io.h"
 #include "rigs/session.h"
+#include "sim/ground_truth_io.h"
 #include "sim/occupancy.h"
 
 #include <gtest/gtest.h>
@@ -133,18 +134,60 @@ TEST(Simulate, WritesAReadableSessionWithGroundTruth) {
   }
   EXPECT_EQ(rows, 3 * (kSimSegmentCount + 2));
 
+  // The reader gives back every joint and rotation of the model.
+  const GroundTruth g = LoadGroundTruth(d.path.string());
+  EXPECT_EQ(g.motion, "gestures");
+  EXPECT_EQ(g.first_frame, 30);
+  EXPECT_EQ(g.frame_count, 3);
+  ASSERT_EQ(g.segments.size(), std::size_t(kSimSegmentCount));
+  EXPECT_EQ(g.segments[int(SimSegment::kLeftForeArm)].parent, "LeftArm");
+  EXPECT_EQ(g.segments[0].parent, "");
+  for (int f = 30; f < 33; ++f) {
+    const PoseTruth t = performer.Truth(MotionPose(o.motion, performer, f));
+    for (int s = 0; s < kSimSegmentCount; ++s) {
+      const std::string name = SegmentName(SimSegment(s));
+      EXPECT_LT((g.Joint(f, name) - t.joint_position[s]).norm(), 2e-6) << name;
+      EXPECT_LT(g.segment_rotations.at(f).at(name).angularDistance(t.segment_rotation[s]), 1e-7) << name;
+    }
+    EXPECT_LT((g.Joint(f, "HeadTop") - t.head_top).norm(), 2e-6);
+  }
+  EXPECT_THROW(g.Joint(29, "Hips"), InputError);
+
   // True silhouettes and occupancy equal what the renderer and TrueOccupancy give for that frame.
   const SimPose pose = MotionPose(o.motion, performer, 31);
   const StudioRenderer renderer(o.rig, o.studio);
-  const cv::Mat mask = cv::imread((d.path / "ground_truth/silhouettes/cam02/000031.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat mask = cv::imread(TrueSilhouettePath(d.path.string(), "cam02", 31), cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(mask.empty());
   EXPECT_EQ(mask.type(), CV_8UC1);
   EXPECT_EQ(cv::norm(mask, renderer.Render(2, performer, pose, 0).true_mask, cv::NORM_INF), 0.0);
-  const OccupancyGrid occ = LoadOccupancy((d.path / "ground_truth/occupancy/000031.occ").string());
+  const OccupancyGrid occ = LoadOccupancy(TrueOccupancyPath(d.path.string(), 31));
   const VoxelGrid grid = VoxelGrid::Over(o.rig.capture_volume, 0.02);
   EXPECT_EQ(occ.grid.dims, grid.dims);
   EXPECT_TRUE(occ.occupied == TrueOccupancy(performer.PosedMesh(pose), grid));
   EXPECT_GT(occ.OccupiedCount(), 4000);  // ~65 litres in 8-litre-per-thousand voxels
+}
+
+TEST(Simulate, BrokenGroundTruthIsReportedByFileAndLine) {
+  TempDir d("broken");
+  SimulateOptions o = SmallSession(d.path.string());
+  o.frame_count = 1;
+  o.clean_plate_frames = 0;
+  o.truth_voxel_size = 0;
+  o.write_true_silhouettes = false;
+  Simulate(o);
+  const std::string joints = (d.path / "ground_truth/joints.csv").string();
+  std::string text = ReadFile(joints);
+  text.replace(text.find("\n", text.find("\n") + 1), 1, "\n30,Spine,0.1,oops,0.3\n");
+  WriteFileAtomically(joints, text);
+  try {
+    LoadGroundTruth(d.path.string());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("joints.csv' line 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("oops"), std::string::npos) << e.what();
+  }
+  fs::remove(d.path / "ground_truth/truth.json");
+  EXPECT_THROW(LoadGroundTruth(d.path.string()), InputError);
 }
 
 TEST(Simulate, OptionsAreChecked) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+#include <tbb/global_control.h>
 
 #include <random>
 
@@ -114,6 +115,32 @@ TEST(StudioRenderer, DeterministicNoiseWithTheRightSpread) {
   EXPECT_NEAR(sd[0], 2.0, 0.6);
   EXPECT_NEAR(mean[0], 0.0, 0.3);
   EXPECT_GT(cv::norm(d0, d1, cv::NORM_L1), 0.0);
+}
+
+TEST(StudioRenderer, SameImagesOnOneThreadAsOnMany) {
+  const Rig rig = testing::SmallRing(160, 120);
+  PerformerOptions po;
+  po.mesh_cell = 0.012;
+  const SimPose pose = MotionPose(Motion::kTurn, testing::AveragePerformer(), 70);
+  std::vector<RenderedView> many, one;
+  TriangleMesh mesh_many, mesh_one;
+  {
+    const Performer p(po);
+    mesh_many = p.PosedMesh(pose);
+    many = StudioRenderer(rig, StudioOptions{}).RenderFrameset(p, pose, 5);
+  }
+  {
+    tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+    const Performer p(po);
+    mesh_one = p.PosedMesh(pose);
+    one = StudioRenderer(rig, StudioOptions{}).RenderFrameset(p, pose, 5);
+  }
+  ASSERT_EQ(mesh_many.vertices.size(), mesh_one.vertices.size());
+  for (std::size_t v = 0; v < mesh_one.vertices.size(); ++v) ASSERT_EQ(mesh_many.vertices[v], mesh_one.vertices[v]);
+  for (int c = 0; c < rig.CameraCount(); ++c) {
+    EXPECT_EQ(cv::norm(many[c].image, one[c].image, cv::NORM_INF), 0.0) << "camera " << c;
+    EXPECT_EQ(cv::norm(many[c].true_mask, one[c].true_mask, cv::NORM_INF), 0.0) << "camera " << c;
+  }
 }
 
 TEST(StudioRenderer, StudioIsBlueAndThePerformerIsNot) {
