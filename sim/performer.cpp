@@ -63,7 +63,8 @@ Clothing ParseClothing(const std::string& name) {
 std::string PerformerOptions::Check() const {
   if (!(height >= 1.5 && height <= 2.0)) return "height must be between 1.50 and 2.00 metres";
   if (!(build >= 0.0 && build <= 1.0)) return "build must be between 0 (slim) and 1 (heavy)";
-  if (!(mesh_cell >= 0.004 && mesh_cell <= 0.02)) return "mesh_cell must be between 0.004 and 0.02 metres";
+  if (!(mesh_cell == 0 || (mesh_cell >= 0.004 && mesh_cell <= 0.02)))
+    return "mesh_cell must be 0 (automatic) or between 0.004 and 0.02 metres";
   return {};
 }
 
@@ -80,6 +81,7 @@ struct Performer::Impl {
   std::vector<int> dominant;  // segment of the largest skinning weight
   std::vector<Eigen::Vector3f> colour;
   std::vector<int> sole_vertices;  // lowest foot vertices, for floor contact
+  double cell = 0.009;
 };
 
 namespace {
@@ -122,7 +124,13 @@ Performer::Performer(const PerformerOptions& options) : options_(options) {
   const std::vector<BodyPiece> pieces = WorldPieces(m, impl->bind_placement);
 
   // Sample the smooth union on a grid around the body.
-  const double cell = options.mesh_cell;
+  // Automatic cell: 9 mm for an average body, growing with the surface area (height squared times
+  // girth) so large bodies keep about the same triangle count.
+  const double girth = (0.86 + 0.36 * options.build) / (0.86 + 0.36 * 0.4);
+  const double cell = options.mesh_cell > 0
+                          ? options.mesh_cell
+                          : std::max(0.009, 0.009 * (options.height / 1.75) * std::sqrt(girth));
+  impl->cell = cell;
   const double margin = m.blend + 2.0 * cell;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
   std::vector<Eigen::Vector3d> plo, phi;
@@ -321,6 +329,7 @@ Eigen::Vector3f Performer::VertexColour(int vertex) const { return impl_->colour
 
 const std::vector<Eigen::Vector3i>& Performer::Triangles() const { return impl_->bind_mesh.triangles; }
 int Performer::VertexCount() const { return int(impl_->bind_mesh.vertices.size()); }
+double Performer::MeshCell() const { return impl_->cell; }
 
 SimPose Performer::BindPose() const {
   SimPose pose = impl_->bind;

@@ -52,7 +52,9 @@ struct PerformerOptions {
   double build = 0.4;       // 0 = slim .. 1 = heavy
   std::uint32_t seed = 1;   // seeded random variation of proportions (a few percent)
   Clothing clothing = Clothing::kDefault;
-  double mesh_cell = 0.009;  // polygonisation cell of the skin, metres (0.004 .. 0.02)
+  // Polygonisation cell of the skin, metres (0.004 .. 0.02); 0 = automatic: 9 mm, coarser for
+  // large bodies so the skin stays near 60k triangles.
+  double mesh_cell = 0.0;
   std::string Check() const;  // empty when valid, else a sentence naming the field
 };
 const char* ClothingName(Clothing c);                 // "default", "navy_trousers"
@@ -103,6 +105,7 @@ class Performer {
   // Skin vertex count and the triangles (shared by every posed mesh).
   const std::vector<Eigen::Vector3i>& Triangles() const;
   int VertexCount() const;
+  double MeshCell() const;  // the polygonisation cell used, metres
   // Per-vertex segment label of the skin (the segment with the largest skinning weight).
   const std::vector<int>& VertexSegment() const;
   // Surface colour (BGR, 0..255) of a skin vertex, from the clothing preset.

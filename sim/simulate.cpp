@@ -154,7 +154,7 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
                     {"build", o.performer.build},
                     {"seed", o.performer.seed},
                     {"clothing", ClothingName(o.performer.clothing)},
-                    {"mesh_cell", o.performer.mesh_cell}};
+                    {"mesh_cell", performer.MeshCell()}};
   nlohmann::json segs = nlohmann::json::array();
   for (int s = 0; s < kSimSegmentCount; ++s) {
     const SimSegment seg = SimSegment(s);

@@ -36,7 +36,7 @@ struct SimulateCommand {
   int motion_blur = 0;
   int clean_plate = 20;
   double truth_voxel = 0.01;
-  double mesh_cell = 0.009;
+  double mesh_cell = 0.0;
 };
 
 void ProgressBar(int done, int total) {
@@ -139,7 +139,7 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--truth-voxel", c->truth_voxel, "Voxel size of the true occupancy, metres (0 = none)")
       ->capture_default_str();
   cmd->add_flag("--no-truth-silhouettes", c->no_truth_silhouettes, "Do not write the true silhouettes");
-  cmd->add_option("--mesh-cell", c->mesh_cell, "Skin polygonisation cell, metres")->capture_default_str();
+  cmd->add_option("--mesh-cell", c->mesh_cell, "Skin polygonisation cell, metres (0 = automatic)")->capture_default_str();
   cmd->callback([c] { Run(*c); });
 }
 
