@@ -20,6 +20,9 @@ void AddSimulateCalibrationCommand(CLI::App& app) {
   cmd->add_option("--rig", *rig_file, "True rig to film through")->capture_default_str();
   cmd->add_option("--out", o->out_dir, "Session folder to create")->required();
   cmd->add_option("--boards", o->placements.held_count, "Board placements held in the volume")->capture_default_str();
+  cmd->add_option("--floor-boards", o->placements.extra_floor_boards,
+                  "Extra placements lying on the floor (besides the one defining the world)")
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Noise seed")->capture_default_str();
   cmd->add_option("--pose-seed", o->placements.seed, "Board placement seed")->capture_default_str();
   cmd->add_option("--noise", o->render.noise_sigma, "Sensor noise, 8-bit levels")->capture_default_str();
