@@ -3,6 +3,7 @@
 // Wall-clock time (UseRealTime): rendering is parallel over cameras.
 #include "rigs/ring_rig.h"
 #include "rigs/voxel_grid.h"
+#include "sim/closed_surface.h"
 #include "sim/motion.h"
 #include "sim/occupancy.h"
 #include "sim/performer.h"
@@ -91,6 +92,27 @@ void BM_BuildPerformer(benchmark::State& state) {
   state.counters["triangles"] = double(triangles);
 }
 BENCHMARK(BM_BuildPerformer)->Arg(7)->Arg(9)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Skin figures for a body shape: height (cm) and build (tenths); counters, not speed.
+void BM_BodyShape(benchmark::State& state) {
+  PerformerOptions o;
+  o.height = state.range(0) / 100.0;
+  o.build = state.range(1) / 10.0;
+  MeshCheck c;
+  double cell = 0;
+  for (auto _ : state) {
+    const Performer p(o);
+    c = CheckMesh(p.PosedMesh(p.RestPose()));
+    cell = p.MeshCell();
+  }
+  state.counters["triangles"] = double(c.triangles);
+  state.counters["volume_L"] = 1000 * c.signed_volume;
+  state.counters["area_m2"] = c.area;
+  state.counters["euler"] = double(c.euler);
+  state.counters["watertight"] = c.Watertight();
+  state.counters["cell_mm"] = 1000 * cell;
+}
+BENCHMARK(BM_BodyShape)->ArgsProduct({{150, 175, 200}, {0, 4, 10}})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_PosedMesh(benchmark::State& state) {
   const Performer& p = SharedPerformer();
