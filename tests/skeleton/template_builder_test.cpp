@@ -1,5 +1,6 @@
 // The template builder on simulated performers: accuracy of joints, bones and segments against the
 // simulator's ground truth, the template file round trip, and every bad scan named.
+#include "carve/hull_surface.h"
 #include "rigs/input_error.h"
 #include "skeleton/scan_picture.h"
 #include "skeleton/template_builder.h"
@@ -17,8 +18,10 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
+// Surface points as the carver gives them (the same ExtractSurface `hullcap carve` writes).
 TemplateBuildResult Build(const testing::TrueScan& s) {
-  return BuildTemplateFromScan(s.hull, s.surface.points, s.surface.normals);
+  const SurfaceCloud surface = ExtractSurface(s.hull);
+  return BuildTemplateFromScan(s.hull, surface.points, surface.normals);
 }
 
 sim::SimPose ScanPose(const sim::Performer& p) { return sim::MotionPose(sim::Motion::kScanPose, p, 0); }
@@ -125,8 +128,7 @@ TEST(TemplateBuilderBadScans, TwoPerformers) {
   pb.root_position.y() += 0.45;
   testing::TrueScan sa = testing::MakeTrueScan(a, pa, 0.01), sb = testing::MakeTrueScan(b, pb, 0.01);
   for (std::size_t i = 0; i < sa.hull.occupied.size(); ++i) sa.hull.occupied[i] |= sb.hull.occupied[i];
-  const testing::SurfacePoints s = testing::SurfaceOf(sa.hull);
-  const TemplateBuildResult r = BuildTemplateFromScan(sa.hull, s.points, s.normals);
+  const TemplateBuildResult r = Build(sa);
   EXPECT_EQ(r.status, ScanStatus::kTwoPeople) << ToString(r.status) << ": " << r.reason;
 }
 
