@@ -1,5 +1,8 @@
 #include "capture/keying/clean_plate_stats.h"
 
+#include "capture/keying/keyer_options.h"
+
+#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
@@ -61,6 +64,22 @@ CleanPlateStats CleanPlateAccumulator::Finish() const {
     }
   });
   return out;
+}
+
+cv::Mat EffectiveSigma(const CleanPlateStats& stats, const StatisticalOptions& o) {
+  if (stats.empty()) return cv::Mat();
+  cv::Mat var = stats.stddev.mul(stats.stddev);
+  if (o.sigma_pool_radius > 0) {
+    cv::Mat local;
+    const int k = 2 * o.sigma_pool_radius + 1;
+    cv::blur(var, local, cv::Size(k, k), cv::Point(-1, -1), cv::BORDER_REFLECT);
+    var = 0.5 * var + 0.5 * local;
+  }
+  cv::Mat sigma;
+  cv::sqrt(var, sigma);
+  sigma *= o.noise_gain;
+  cv::max(sigma, cv::Scalar::all(o.sigma_floor), sigma);
+  return sigma;
 }
 
 CleanPlateStats ComputeCleanPlateStats(const std::string& camera, int width, int height,

@@ -41,6 +41,11 @@ class CleanPlateAccumulator {
   std::vector<std::string> warnings_;
 };
 
+// The sigma the keyer uses (CV_32FC3): pooled with the neighbourhood, times noise_gain, floored
+// (StatisticalOptions). Empty when `stats` is.
+struct StatisticalOptions;
+cv::Mat EffectiveSigma(const CleanPlateStats& stats, const StatisticalOptions& options);
+
 CleanPlateStats ComputeCleanPlateStats(const std::string& camera, int width, int height,
                                        const std::vector<cv::Mat>& plates);
 

@@ -24,29 +24,55 @@ struct KernelConstants {
   int chroma_scale_q;            // Q8, shadow residual allowed per unit of tol
   int chroma_fraction_q;         // Q8
   int near_scale_q;              // Q8, rule (c) distance per unit of tol
+  int edge_drop_q;               // Q8, shadows this far below rule (a)'s limit are checked against
+                                 // their neighbours; < 0: never
   bool shadow;
 };
 
-// Rules (b) and (c) for a pixel that failed rule (a). True = foreground.
-inline bool ChangedIsForeground(int b, int g, int r, const KeyerPixel& p, const KernelConstants& k,
-                                const ChromaTable& chroma) {
-  const int in[3] = {b, g, r};
+// Rules (b) and (c) for a pixel that failed rule (a): a RawClass code.
+inline std::uint8_t ClassifyChanged(const std::uint8_t* in, const std::uint8_t* mean, const std::uint8_t* tol,
+                                    std::uint32_t inv_sum, const KernelConstants& k, const ChromaTable& chroma) {
   if (k.shadow) {
-    const int alpha_q = int((std::uint32_t(b + g + r) * p.inv_sum) >> 12);  // Q8 brightness ratio
+    const int alpha_q = int((std::uint32_t(in[0] + in[1] + in[2]) * inv_sum) >> 12);  // Q8 brightness ratio
     if (alpha_q >= k.alpha_min_q && alpha_q <= k.alpha_max_q) {
       bool shadow = true;
       for (int c = 0; c < 3 && shadow; ++c) {
-        const int pred16 = (alpha_q * p.mean[c]) >> 4;  // Q4 predicted level
+        const int pred16 = (alpha_q * mean[c]) >> 4;  // Q4 predicted level
         const int res16 = std::abs(in[c] * 16 - pred16);
-        const int allowed16 = ((p.tol[c] * k.chroma_scale_q) >> 4) + ((pred16 * k.chroma_fraction_q) >> 8);
+        const int allowed16 = ((tol[c] * k.chroma_scale_q) >> 4) + ((pred16 * k.chroma_fraction_q) >> 8);
         shadow = res16 <= allowed16;
       }
-      if (shadow) return false;
+      if (!shadow) {
+      } else if (k.edge_drop_q < 0) {
+        return kRawKeyed;
+      } else {
+        // Rule (a)'s limit as a brightness ratio: 1 - sum(tol) / sum(mean).
+        const int box_q = 256 - int((std::uint32_t(tol[0] + tol[1] + tol[2]) * inv_sum) >> 12);
+        return alpha_q < box_q - k.edge_drop_q ? kRawDeepShadow : kRawKeyed;
+      }
     }
   }
   for (int c = 0; c < 3; ++c)
-    if (std::abs(in[c] - p.mean[c]) * 256 > p.tol[c] * k.near_scale_q) return true;
-  return !chroma.IsScreen(std::uint8_t(b), std::uint8_t(g), std::uint8_t(r));
+    if (std::abs(in[c] - mean[c]) * 256 > tol[c] * k.near_scale_q) return kRawForeground;
+  return chroma.IsScreen(in[0], in[1], in[2]) ? kRawKeyed : kRawForeground;
+}
+
+// Rule (a) for one row: out[x] = 1 where the pixel left the clean plate's box, else 0. Returns the
+// sum of all channels. Plain loops that GCC vectorises; cloned for AVX2 with a run-time choice.
+__attribute__((target_clones("avx2", "default"))) std::uint32_t BoxRow(
+    const std::uint8_t* __restrict px, const std::uint8_t* __restrict mean, const std::uint8_t* __restrict tol,
+    std::uint8_t* __restrict out, int n) {
+  std::uint32_t sum = 0;
+  for (int x = 0; x < n; ++x) {
+    const std::uint8_t b = px[3 * x], g = px[3 * x + 1], r = px[3 * x + 2];
+    const std::uint8_t mb = mean[3 * x], mg = mean[3 * x + 1], mr = mean[3 * x + 2];
+    const std::uint8_t db = std::uint8_t(std::max(b, mb) - std::min(b, mb));
+    const std::uint8_t dg = std::uint8_t(std::max(g, mg) - std::min(g, mg));
+    const std::uint8_t dr = std::uint8_t(std::max(r, mr) - std::min(r, mr));
+    out[x] = std::uint8_t((db > tol[3 * x]) | (dg > tol[3 * x + 1]) | (dr > tol[3 * x + 2]));
+    sum += std::uint32_t(b + g + r);
+  }
+  return sum;
 }
 
 std::string Where(const KeyerModel& m, int frame) {
@@ -91,23 +117,18 @@ std::uint64_t KeyRows(const KeyerModel& model, const cv::Mat& image, int y0, int
     }
     return sum;
   }
-  const KernelConstants k{model.alpha_min_q(), model.alpha_max_q(), model.chroma_scale_q(),
-                          model.chroma_fraction_q(), model.near_scale_q(), model.options().shadow.enabled};
+  const KernelConstants k{model.alpha_min_q(),      model.alpha_max_q(),  model.chroma_scale_q(),
+                          model.chroma_fraction_q(), model.near_scale_q(), model.edge_drop_q(),
+                          model.options().shadow.enabled};
   for (int y = y0; y < y1; ++y) {
+    const std::size_t row = std::size_t(y) * width;
     const std::uint8_t* px = image.ptr<std::uint8_t>(y);
-    const KeyerPixel* pm = model.pixels() + std::size_t(y) * width;
+    const std::uint8_t* mean = model.mean_bgr() + 3 * row;
+    const std::uint8_t* tol = model.tol_bgr() + 3 * row;
+    const std::uint16_t* inv_sum = model.inv_sum() + row;
     std::uint8_t* out = raw->ptr<std::uint8_t>(y);
-    std::uint32_t row_sum = 0;
-    // Pass 1, branch-free and vectorisable: rule (a), the clean-plate box test.
-    for (int x = 0; x < width; ++x) {
-      const int b = px[3 * x], g = px[3 * x + 1], r = px[3 * x + 2];
-      const KeyerPixel& p = pm[x];
-      row_sum += std::uint32_t(b + g + r);
-      const bool inside = std::abs(b - p.mean[0]) <= p.tol[0] && std::abs(g - p.mean[1]) <= p.tol[1] &&
-                          std::abs(r - p.mean[2]) <= p.tol[2];
-      out[x] = inside ? 0 : 1;
-    }
-    sum += row_sum;
+    // Pass 1, branch-free and vectorised: rule (a), the clean-plate box test.
+    sum += BoxRow(px, mean, tol, out, width);
     // Pass 2, only for the changed pixels (the performer and shadows): rules (b) and (c).
     int x = 0;
     while (x < width) {
@@ -119,12 +140,100 @@ std::uint64_t KeyRows(const KeyerModel& model, const cv::Mat& image, int y0, int
           continue;
         }
       }
-      if (out[x]) {
-        out[x] = ChangedIsForeground(px[3 * x], px[3 * x + 1], px[3 * x + 2], pm[x], k, chroma) ? 255 : 0;
-      }
+      if (out[x]) out[x] = ClassifyChanged(px + 3 * x, mean + 3 * x, tol + 3 * x, inv_sum[x], k, chroma);
       ++x;
     }
   }
+  return sum;
+}
+
+void ResolveShadowEdges(const KeyerModel& model, cv::Mat* raw, int y0, int y1) {
+  const int radius = model.options().shadow.edge_radius;
+  const int width = raw->cols, height = raw->rows;
+  for (int y = y0; y < y1; ++y) {
+    std::uint8_t* row = raw->ptr<std::uint8_t>(y);
+    if (!std::memchr(row, kRawDeepShadow, width)) continue;
+    const int ya = std::max(0, y - radius), yb = std::min(height - 1, y + radius);
+    for (int x = 0; x < width; ++x) {
+      if (row[x] != kRawDeepShadow) continue;
+      const int xa = std::max(0, x - radius), xb = std::min(width - 1, x + radius);
+      bool near_unchanged = false;
+      for (int v = ya; v <= yb && !near_unchanged; ++v) {
+        const std::uint8_t* r = raw->ptr<std::uint8_t>(v);
+        for (int u = xa; u <= xb; ++u)
+          if (r[u] == kRawUnchanged) {
+            near_unchanged = true;
+            break;
+          }
+      }
+      // Decided pixels take codes other than kRawUnchanged, so later decisions read the same input.
+      row[x] = near_unchanged ? kRawForeground : kRawKeyed;
+    }
+  }
+}
+
+void FinishRaw(cv::Mat* raw, int y0, int y1) {
+  const int width = raw->cols;
+  for (int y = y0; y < y1; ++y) {
+    std::uint8_t* row = raw->ptr<std::uint8_t>(y);
+    for (int x = 0; x < width; ++x) row[x] = row[x] == kRawForeground ? 255 : 0;
+  }
+}
+
+int RefineOutline(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw) {
+  const double min_mix = model.options().cleanup.outline_min_mix;
+  if (model.mode() != KeyerMode::kCombined || min_mix <= 0) return 0;
+  const int width = raw->cols, height = raw->rows;
+  const auto fg = [&](int x, int y) { return raw->ptr<std::uint8_t>(y)[x] != 0; };
+  std::vector<int> drop;
+  for (int y = 2; y < height - 2; ++y) {
+    const std::uint8_t* row = raw->ptr<std::uint8_t>(y);
+    for (int x = 2; x < width - 2; ++x) {
+      if (!row[x] || (row[x - 1] && row[x + 1] && fg(x, y - 1) && fg(x, y + 1))) continue;
+      // An outline pixel. F: the interior body colour within 2 pixels that differs most from the plate.
+      const std::uint8_t* mean = model.mean_bgr() + 3 * (std::size_t(y) * width + x);
+      const std::uint8_t* in = image.ptr<std::uint8_t>(y) + 3 * x;
+      int best = -1, fb = 0, fgc = 0, fr = 0;
+      for (int v = y - 2; v <= y + 2; ++v) {
+        const std::uint8_t* r = raw->ptr<std::uint8_t>(v);
+        const std::uint8_t* px = image.ptr<std::uint8_t>(v);
+        for (int u = x - 2; u <= x + 2; ++u) {
+          if (!r[u] || !r[u - 1] || !r[u + 1] || !fg(u, v - 1) || !fg(u, v + 1)) continue;
+          const int db = px[3 * u] - mean[0], dg = px[3 * u + 1] - mean[1], dr = px[3 * u + 2] - mean[2];
+          const int d2 = db * db + dg * dg + dr * dr;
+          if (d2 > best) best = d2, fb = db, fgc = dg, fr = dr;
+        }
+      }
+      if (best < 400) continue;  // no interior pixel clearly apart from the screen (thin parts): keep
+      const int ib = in[0] - mean[0], ig = in[1] - mean[1], ir = in[2] - mean[2];
+      const double mix = double(ib * fb + ig * fgc + ir * fr) / double(best);
+      if (mix < min_mix) drop.push_back(y * width + x);
+    }
+  }
+  for (int i : drop) raw->data[std::size_t(i / width) * raw->step + i % width] = 0;
+  return int(drop.size());
+}
+
+std::uint64_t KeyRaw(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw, bool parallel) {
+  const int height = model.height();
+  raw->create(height, model.width(), CV_8UC1);
+  const bool edges = model.mode() == KeyerMode::kCombined && model.options().shadow.enabled &&
+                     model.options().shadow.edge_radius > 0;
+  if (!parallel) {
+    const std::uint64_t sum = KeyRows(model, image, 0, height, raw);
+    if (edges) ResolveShadowEdges(model, raw, 0, height);
+    if (model.mode() == KeyerMode::kCombined) FinishRaw(raw, 0, height);
+    return sum;
+  }
+  const tbb::blocked_range<int> rows(0, height, 32);
+  const std::uint64_t sum = tbb::parallel_reduce(
+      rows, std::uint64_t(0),
+      [&](const tbb::blocked_range<int>& r, std::uint64_t acc) { return acc + KeyRows(model, image, r.begin(), r.end(), raw); },
+      [](std::uint64_t a, std::uint64_t b) { return a + b; });
+  if (edges)
+    tbb::parallel_for(rows, [&](const tbb::blocked_range<int>& r) { ResolveShadowEdges(model, raw, r.begin(), r.end()); });
+  if (model.mode() == KeyerMode::kCombined)
+    tbb::parallel_for(rows, [&](const tbb::blocked_range<int>& r) { FinishRaw(raw, r.begin(), r.end()); });
   return sum;
 }
 
@@ -149,19 +258,8 @@ KeyResult KeyFrame(const KeyerModel& model, const cv::Mat& image, const KeyFrame
   static thread_local KeyScratch tls;
   KeyScratch& s = scratch ? *scratch : tls;
   const int width = model.width(), height = model.height();
-  s.raw.create(height, width, CV_8UC1);
-
-  std::uint64_t sum;
-  if (options.parallel_rows) {
-    sum = tbb::parallel_reduce(
-        tbb::blocked_range<int>(0, height, 32), std::uint64_t(0),
-        [&](const tbb::blocked_range<int>& r, std::uint64_t acc) {
-          return acc + KeyRows(model, image, r.begin(), r.end(), &s.raw);
-        },
-        [](std::uint64_t a, std::uint64_t b) { return a + b; });
-  } else {
-    sum = KeyRows(model, image, 0, height, &s.raw);
-  }
+  const std::uint64_t sum = KeyRaw(model, image, &s.raw, options.parallel_rows);
+  res.outline_dropped = RefineOutline(model, image, &s.raw);
 
   res.mask.create(height, width, CV_8UC1);
   res.cleanup = CleanupMask(s.raw, model.options().cleanup, &res.mask, &s.cleanup);
@@ -210,12 +308,12 @@ std::vector<KeyResult> KeyFrameset(const std::vector<KeyerModel>& models, const 
   return out;
 }
 
-bool ReferenceIsForeground(const cv::Vec3b& bgr, const cv::Vec3f& mean, const cv::Vec3f& stddev, bool have_plate,
+bool ReferenceIsForeground(const cv::Vec3b& bgr, const cv::Vec3f& mean, const cv::Vec3f& sigma_in, bool have_plate,
                            const KeyerOptions& o) {
   if (!have_plate) return !IsScreenColour(bgr[0], bgr[1], bgr[2], o.chroma);
   double sigma[3], delta = 0, sum_i = 0, sum_m = 0;
   for (int c = 0; c < 3; ++c) {
-    sigma[c] = std::max(double(stddev[c]), o.stat.sigma_floor);
+    sigma[c] = std::max(double(sigma_in[c]), o.stat.sigma_floor);
     delta = std::max(delta, std::fabs(bgr[c] - mean[c]) / sigma[c]);
     sum_i += bgr[c];
     sum_m += mean[c];

@@ -38,6 +38,7 @@ struct KeyResult {
   double foreground_fraction = 0;   // after the clean-up
   double raw_foreground_fraction = 0;  // before the clean-up
   double brightness_ratio = 0;      // frame brightness / clean-plate brightness (0 in chroma-only mode)
+  int outline_dropped = 0;          // outline pixels dropped as mostly screen
   CleanupStats cleanup;
   std::vector<std::string> warnings;  // one sentence per problem, naming camera and frame
   bool usable() const { return (flags & kUnusableFlags) == 0; }
@@ -49,10 +50,30 @@ struct KeyScratch {
   CleanupScratch cleanup;
 };
 
-// Raw per-pixel decision (no clean-up) of rows [y0, y1) into `raw` (CV_8UC1 of the model's size,
-// allocated by the caller; 255 = foreground). `image` must be CV_8UC3 of the model's size.
-// Returns the sum of B + G + R over those rows (for the brightness check).
+// The kernel, in three steps (KeyRaw runs them all):
+//  1. KeyRows: rules (a) to (c) per pixel for rows [y0, y1) into `raw` (CV_8UC1 of the model's size,
+//     allocated by the caller), as RawClass codes; `image` must be CV_8UC3 of the model's size.
+//     Returns the sum of B + G + R over those rows (for the brightness check). In chroma-only mode
+//     it writes the final 0 / 255 directly.
+//  2. ResolveShadowEdges: deep-shadow pixels near unchanged background become foreground (needs
+//     the rows within shadow.edge_radius of [y0, y1) done by step 1).
+//  3. FinishRaw: codes to 0 / 255.
+//  4. RefineOutline (combined mode, cleanup.outline_min_mix > 0): outline pixels that are mostly
+//     screen by their mixing ratio are dropped. Returns how many.
+enum RawClass : std::uint8_t {
+  kRawUnchanged = 0,    // rule (a): matches the clean plate
+  kRawChanged = 1,      // (between the passes of step 1 only)
+  kRawDeepShadow = 2,   // rule (b), far darker than rule (a)'s limit: step 2 decides
+  kRawKeyed = 4,        // changed, but background by rule (b) or (c)
+  kRawForeground = 255,
+};
 std::uint64_t KeyRows(const KeyerModel& model, const cv::Mat& image, int y0, int y1, cv::Mat* raw);
+void ResolveShadowEdges(const KeyerModel& model, cv::Mat* raw, int y0, int y1);
+void FinishRaw(cv::Mat* raw, int y0, int y1);
+int RefineOutline(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw);
+// All three steps over the whole image, optionally row-parallel; `raw` is (re)allocated. Returns
+// the channel sum as KeyRows does.
+std::uint64_t KeyRaw(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw, bool parallel);
 
 struct KeyFrameOptions {
   int frame = -1;           // frame index, for messages only (-1: not named)
@@ -66,9 +87,9 @@ KeyResult KeyFrame(const KeyerModel& model, const cv::Mat& image, const KeyFrame
 std::vector<KeyResult> KeyFrameset(const std::vector<KeyerModel>& models, const std::vector<cv::Mat>& images,
                                    int frame = -1);
 
-// Float reference of the per-pixel rule (docs/keying.md) straight from the clean-plate statistics
-// and exact HSV; slow. For tests of the integer kernel.
-bool ReferenceIsForeground(const cv::Vec3b& bgr, const cv::Vec3f& mean, const cv::Vec3f& stddev, bool have_plate,
+// Float reference of the per-pixel rules (a) to (c) (docs/keying.md) straight from the clean-plate
+// mean, the effective sigma (EffectiveSigma) and exact HSV; slow. For tests of the integer kernel.
+bool ReferenceIsForeground(const cv::Vec3b& bgr, const cv::Vec3f& mean, const cv::Vec3f& sigma, bool have_plate,
                            const KeyerOptions& options);
 
 }  // namespace hullcap::keying

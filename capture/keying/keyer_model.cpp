@@ -34,6 +34,7 @@ KeyerModel KeyerModel::Build(const std::string& camera, int width, int height, c
   d->chroma_scale_q = q8(options.shadow.chroma_threshold / options.stat.threshold);
   d->chroma_fraction_q = q8(options.shadow.chroma_fraction);
   d->near_scale_q = q8(options.stat.near_threshold / options.stat.threshold);
+  d->edge_drop_q = options.shadow.edge_radius > 0 ? q8(options.shadow.edge_alpha_drop) : -1;
 
   const bool size_ok = !stats.empty() && stats.width() == width && stats.height() == height &&
                        stats.mean.type() == CV_32FC3 && stats.stddev.type() == CV_32FC3;
@@ -57,28 +58,32 @@ KeyerModel KeyerModel::Build(const std::string& camera, int width, int height, c
                           " clean-plate frames (at least " + std::to_string(options.stat.min_clean_plates) +
                           " recommended); the noise model is rough");
 
-  d->pixels.resize(std::size_t(width) * height);
+  const std::size_t n = std::size_t(width) * height;
+  d->mean_bgr.resize(3 * n);
+  d->tol_bgr.resize(3 * n);
+  d->inv_sum.resize(n);
   const double t = options.stat.threshold;
-  const double floor_sigma = options.stat.sigma_floor;
+  const cv::Mat sigma_image = EffectiveSigma(stats, options.stat);
   std::vector<double> row_brightness(height, 0.0);
   tbb::parallel_for(0, height, [&](int y) {
     const float* m = stats.mean.ptr<float>(y);
-    const float* s = stats.stddev.ptr<float>(y);
-    KeyerPixel* out = d->pixels.data() + std::size_t(y) * width;
+    const float* s = sigma_image.ptr<float>(y);
+    const std::size_t row = std::size_t(y) * width;
+    std::uint8_t* mean_out = d->mean_bgr.data() + 3 * row;
+    std::uint8_t* tol_out = d->tol_bgr.data() + 3 * row;
     double bright = 0;
     for (int x = 0; x < width; ++x) {
-      KeyerPixel& p = out[x];
       int sum = 0;
       for (int c = 0; c < 3; ++c) {
         const double mean = std::clamp(double(m[3 * x + c]), 0.0, 255.0);
-        const double sigma = std::max(double(s[3 * x + c]), floor_sigma);
-        p.mean[c] = std::uint8_t(std::lround(mean));
-        p.tol[c] = std::uint8_t(std::clamp<long>(std::lround(t * sigma), 1, 255));
-        sum += p.mean[c];
+        const double sigma = s[3 * x + c];
+        mean_out[3 * x + c] = std::uint8_t(std::lround(mean));
+        tol_out[3 * x + c] = std::uint8_t(std::clamp<long>(std::lround(t * sigma), 1, 255));
+        sum += mean_out[3 * x + c];
         bright += mean;
       }
       // 2^20 / sum in 16 bits: sums below 17 (a black plate pixel) are treated as 17.
-      p.inv_sum = std::uint16_t(std::min<long>(65535, std::lround(double(1 << 20) / std::max(sum, 17))));
+      d->inv_sum[row + x] = std::uint16_t(std::min<long>(65535, std::lround(double(1 << 20) / std::max(sum, 17))));
     }
     row_brightness[y] = bright / (3.0 * width);
   });

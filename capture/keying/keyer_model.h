@@ -15,14 +15,6 @@
 
 namespace hullcap::keying {
 
-// What the kernel needs of one pixel, 8 bytes. Rule (a) is |I_c - mean_c| <= tol_c for all c.
-struct KeyerPixel {
-  std::uint8_t mean[3];  // B G R, rounded clean-plate mean
-  std::uint8_t tol[3];   // round(stat.threshold * sigma_c), >= 1
-  std::uint16_t inv_sum; // 2^24 / (mean_b + mean_g + mean_r), for the shadow ratio in fixed point
-};
-static_assert(sizeof(KeyerPixel) == 8, "KeyerPixel is packed into 8 bytes");
-
 enum class KeyerMode {
   kCombined,    // clean-plate statistics + shadow model + chroma
   kChromaOnly,  // no clean plate: the screen-colour test alone
@@ -50,8 +42,11 @@ class KeyerModel {
   // Mean of (B + G + R) / 3 over the clean plate (0 in chroma-only mode), 8-bit levels.
   double plate_brightness() const { return d_->plate_brightness; }
 
-  // Kernel data: width * height pixels, row-major (empty in chroma-only mode).
-  const KeyerPixel* pixels() const { return d_->pixels.data(); }
+  // Kernel data, row-major, 8 bytes per pixel in three planes laid out like the image so the box
+  // test vectorises (all empty in chroma-only mode). Rule (a) is |I_c - mean_c| <= tol_c for all c.
+  const std::uint8_t* mean_bgr() const { return d_->mean_bgr.data(); }  // 3 per pixel: rounded mean
+  const std::uint8_t* tol_bgr() const { return d_->tol_bgr.data(); }    // 3 per pixel: round(threshold * sigma), >= 1
+  const std::uint16_t* inv_sum() const { return d_->inv_sum.data(); }   // 2^20 / (sum of the means), for rule (b)
   const ChromaTable& chroma() const { return *d_->chroma; }
   // Fixed-point shadow constants (see key_frame.cpp).
   int alpha_min_q() const { return d_->alpha_min_q; }
@@ -59,6 +54,7 @@ class KeyerModel {
   int chroma_scale_q() const { return d_->chroma_scale_q; }
   int chroma_fraction_q() const { return d_->chroma_fraction_q; }
   int near_scale_q() const { return d_->near_scale_q; }
+  int edge_drop_q() const { return d_->edge_drop_q; }  // Q8; < 0 when the edge rule is off
 
  private:
   struct Data {
@@ -69,9 +65,10 @@ class KeyerModel {
     int clean_plate_frames = 0;
     std::vector<std::string> warnings;
     double plate_brightness = 0;
-    std::vector<KeyerPixel> pixels;
+    std::vector<std::uint8_t> mean_bgr, tol_bgr;
+    std::vector<std::uint16_t> inv_sum;
     std::shared_ptr<const ChromaTable> chroma;
-    int alpha_min_q = 0, alpha_max_q = 0, chroma_scale_q = 0, chroma_fraction_q = 0, near_scale_q = 0;
+    int alpha_min_q = 0, alpha_max_q = 0, chroma_scale_q = 0, chroma_fraction_q = 0, near_scale_q = 0, edge_drop_q = -1;
   };
   explicit KeyerModel(std::shared_ptr<const Data> d) : d_(std::move(d)) {}
   std::shared_ptr<const Data> d_;

@@ -36,6 +36,8 @@ std::string StatisticalOptions::Check() const {
   if (!Finite(near_threshold) || near_threshold < threshold || near_threshold > 200)
     return Field("stat", "near_threshold", "must be between stat.threshold and 200 sigmas");
   if (threshold * sigma_floor > 120) return Field("stat", "threshold", "times stat.sigma_floor must stay below 120 levels");
+  if (sigma_pool_radius < 0 || sigma_pool_radius > 15) return Field("stat", "sigma_pool_radius", "must be in [0, 15] pixels");
+  if (!Finite(noise_gain) || noise_gain < 0.5 || noise_gain > 10) return Field("stat", "noise_gain", "must be in [0.5, 10]");
   return "";
 }
 
@@ -46,10 +48,15 @@ std::string ShadowOptions::Check() const {
     return Field("shadow", "chroma_threshold", "must be in [0, 50] sigmas");
   if (!Finite(chroma_fraction) || chroma_fraction < 0 || chroma_fraction > 0.5)
     return Field("shadow", "chroma_fraction", "must be in [0, 0.5]");
+  if (edge_radius < 0 || edge_radius > 8) return Field("shadow", "edge_radius", "must be in [0, 8] pixels");
+  if (!Finite(edge_alpha_drop) || edge_alpha_drop < 0 || edge_alpha_drop > 1)
+    return Field("shadow", "edge_alpha_drop", "must be in [0, 1]");
   return "";
 }
 
 std::string CleanupOptions::Check() const {
+  if (!Finite(outline_min_mix) || outline_min_mix < 0 || outline_min_mix > 1)
+    return Field("cleanup", "outline_min_mix", "must be in [0, 1]");
   if (open_radius < 0 || open_radius > 20) return Field("cleanup", "open_radius", "must be in [0, 20] pixels");
   if (close_radius < 0 || close_radius > 20) return Field("cleanup", "close_radius", "must be in [0, 20] pixels");
   if (!Finite(min_component_fraction) || min_component_fraction < 0 || min_component_fraction > 0.5)
@@ -91,11 +98,16 @@ void VisitFields(KeyerOptions& o, Visitor&& v) {
   v("stat", "threshold", o.stat.threshold);
   v("stat", "sigma_floor", o.stat.sigma_floor);
   v("stat", "near_threshold", o.stat.near_threshold);
+  v("stat", "sigma_pool_radius", o.stat.sigma_pool_radius);
+  v("stat", "noise_gain", o.stat.noise_gain);
   v("shadow", "enabled", o.shadow.enabled);
   v("shadow", "alpha_min", o.shadow.alpha_min);
   v("shadow", "alpha_max", o.shadow.alpha_max);
   v("shadow", "chroma_threshold", o.shadow.chroma_threshold);
   v("shadow", "chroma_fraction", o.shadow.chroma_fraction);
+  v("shadow", "edge_radius", o.shadow.edge_radius);
+  v("shadow", "edge_alpha_drop", o.shadow.edge_alpha_drop);
+  v("cleanup", "outline_min_mix", o.cleanup.outline_min_mix);
   v("cleanup", "open_radius", o.cleanup.open_radius);
   v("cleanup", "close_radius", o.cleanup.close_radius);
   v("cleanup", "min_component_fraction", o.cleanup.min_component_fraction);

@@ -5,7 +5,8 @@
 //   (a) it matches the per-pixel clean-plate model: max over B, G, R of |I - mean| / sigma <= threshold
 //       (the statistical background model of Park & Aggarwal's view-and-model-based tracker);
 //   (b) it is a shadow or highlight of the clean plate: I ~ alpha * mean with alpha in
-//       [alpha_min, alpha_max] and the chromaticity residual within the tolerance;
+//       [alpha_min, alpha_max] and the chromaticity residual within the tolerance; a deep shadow
+//       right next to unchanged background is rejected (shadows are soft, spill at an outline is not);
 //   (c) it has the screen's colour (hue window, saturation and value thresholds) and is still
 //       near the clean plate (max normalised distance <= near_threshold): slow lighting drift.
 // Without a clean plate only (c)'s colour test is left (pure chroma keying).
@@ -30,6 +31,10 @@ struct StatisticalOptions {
   double threshold = 5.5;        // normalised distance (sigmas) above which a pixel has changed
   double sigma_floor = 1.2;      // 8-bit levels; sigma is never below this (quantisation, few plates)
   double near_threshold = 12.0;  // sigmas; rule (c) applies up to this distance
+  // Sigma of a pixel: half its own variance, half the mean variance of its (2r+1)^2 neighbourhood;
+  // 20 plates estimate one pixel's sigma only to about +-16%, neighbours share the sensor's noise.
+  int sigma_pool_radius = 3;     // pixels; 0 = each pixel's own sigma
+  double noise_gain = 1.0;       // sigma multiplier: frames noisier than the clean plate (auto-tuned)
   std::string Check() const;
 };
 
@@ -38,13 +43,23 @@ struct ShadowOptions {
   bool enabled = true;
   double alpha_min = 0.30;         // darkest shadow as a fraction of the clean plate's brightness
   double alpha_max = 1.25;         // brightest highlight
-  double chroma_threshold = 4.0;   // chromaticity residual allowed, in sigmas of each channel
-  double chroma_fraction = 0.06;   // plus this fraction of the predicted level (coloured shadow light)
+  double chroma_threshold = 3.5;   // chromaticity residual allowed, in sigmas of each channel
+  double chroma_fraction = 0.03;   // plus this fraction of the predicted level (coloured shadow light)
+  // Real shadows are soft: next to unchanged background they are barely darker than rule (a)
+  // allows. A "shadow" more than edge_alpha_drop darker than that limit within edge_radius pixels
+  // of an unchanged pixel is not one; it is a dark body pixel whose blue spill mimics a shadow
+  // (dark navy at the outline), so it stays foreground.
+  int edge_radius = 2;             // pixels; 0 = off
+  double edge_alpha_drop = 0.2;    // brightness ratio; the steepest shadow falls ~0.08 per pixel
   std::string Check() const;
 };
 
 // Clean-up of the raw per-pixel decision.
 struct CleanupOptions {
+  // Outline pixels are mixtures of body and screen (lens blur, spill). One whose colour lies less
+  // than this fraction of the way from the clean plate to the nearest interior body colour is
+  // mostly screen and is dropped (combined mode; 0 = off). The true mask counts pixel centres.
+  double outline_min_mix = 0.4;
   int open_radius = 0;                   // pixels; morphological opening (0 = off)
   int close_radius = 0;                  // pixels; morphological closing (0 = off)
   double min_component_fraction = 2e-4;  // drop foreground components smaller than this share of the image

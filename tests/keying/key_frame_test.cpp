@@ -73,6 +73,7 @@ TEST(KeyRows, IntegerKernelAgreesWithFloatReference) {
       ComputeCleanPlateStats("camS", so.width, so.height, RenderSyntheticCleanPlates(so, 20, 77));
   const KeyerModel model = KeyerModel::Build("camS", so.width, so.height, stats, ko);
   ASSERT_EQ(model.mode(), KeyerMode::kCombined);
+  const cv::Mat sigma = EffectiveSigma(stats, ko.stat);
   std::mt19937 rng(11);
   for (int round = 0; round < 3; ++round) {
     cv::Mat image = RenderSyntheticView(so, 100 + round).image;
@@ -85,9 +86,9 @@ TEST(KeyRows, IntegerKernelAgreesWithFloatReference) {
     for (int y = 0; y < so.height; ++y)
       for (int x = 0; x < so.width; ++x) {
         const bool ref = ReferenceIsForeground(image.at<cv::Vec3b>(y, x), stats.mean.at<cv::Vec3f>(y, x),
-                                               stats.stddev.at<cv::Vec3f>(y, x), true, ko);
+                                               sigma.at<cv::Vec3f>(y, x), true, ko);
         fg += ref;
-        disagree += ref != (raw.at<std::uint8_t>(y, x) != 0);
+        disagree += ref != (raw.at<std::uint8_t>(y, x) == kRawForeground);
       }
     // Rounding of the integer thresholds moves only pixels that sit on a decision boundary.
     EXPECT_LT(double(disagree) / double(image.total()), 0.002) << "round " << round << ": " << disagree;
@@ -107,12 +108,13 @@ TEST(KeyFrame, SyntheticStudioWithShadowSpillAndNavy) {
     ASSERT_TRUE(r.usable()) << (r.warnings.empty() ? "" : r.warnings[0]);
     const auto s = ScoreMask(r.mask, view.true_mask);
     EXPECT_GT(s.iou(), 0.985) << "seed " << seed;
-    // The floor shadow stays out, the navy trousers stay in.
+    // The floor shadow stays out, the navy trousers stay in (dark navy is within noise of a 35%
+    // shadow of the screen in a few pixels, hence 98.5% rather than all).
     const int shadow_px = cv::countNonZero(view.shadow_mask);
     ASSERT_GT(shadow_px, 500);
     EXPECT_LT(cv::countNonZero(r.mask & view.shadow_mask), shadow_px / 100);
     const int navy_px = cv::countNonZero(view.navy_mask);
-    EXPECT_GT(cv::countNonZero(r.mask & view.navy_mask), navy_px * 99 / 100);
+    EXPECT_GT(cv::countNonZero(r.mask & view.navy_mask), navy_px * 985 / 1000);
     EXPECT_NEAR(r.foreground_fraction, double(cv::countNonZero(r.mask)) / double(r.mask.total()), 1e-12);
   }
 }
@@ -126,6 +128,28 @@ TEST(KeyFrame, ShadowModelIsWhatKeepsTheShadowOut) {
   const KeyResult r = KeyFrame(model, view.image);
   // Without rule (b) the darker floor is foreground: the test above is not passing by accident.
   EXPECT_GT(cv::countNonZero(r.mask & view.shadow_mask), cv::countNonZero(view.shadow_mask) / 2);
+}
+
+TEST(KeyFrame, StrongSpillOnNavyIsNotTakenForAShadow) {
+  // Dark navy mixed with 45% screen light at the outline is a perfect "shadow" of the screen, but
+  // it sits right next to unchanged background, where a soft shadow would be faint.
+  SyntheticStudioOptions so;
+  so.spill_mix = 0.45;
+  KeyerOptions with_edges, without_edges;
+  without_edges.shadow.edge_radius = 0;
+  const KeyerModel model = ModelFor(so, with_edges), plain = ModelFor(so, without_edges);
+  const auto view = RenderSyntheticView(so, 12);
+  const KeyResult a = KeyFrame(model, view.image), b = KeyFrame(plain, view.image);
+  // Navy over the shadowed floor (the feet) is ambiguous by colour alone; count the rest.
+  const cv::Mat navy = view.navy_mask & ~view.shadow_region;
+  const int navy_px = cv::countNonZero(navy);
+  ASSERT_GT(navy_px, 2000);
+  const int found_with = cv::countNonZero(a.mask & navy), found_without = cv::countNonZero(b.mask & navy);
+  EXPECT_GT(found_with, navy_px * 99 / 100);
+  EXPECT_LT(found_without, found_with - navy_px / 50);  // the rule is what recovers the outline
+  // ... and the real (soft) shadow stays out.
+  EXPECT_LT(cv::countNonZero(a.mask & view.shadow_mask), cv::countNonZero(view.shadow_mask) / 100);
+  EXPECT_GT(ScoreMask(a.mask, view.true_mask).iou(), 0.985);
 }
 
 TEST(KeyFrame, NoCleanPlateFallsBackToChromaKeying) {

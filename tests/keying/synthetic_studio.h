@@ -21,7 +21,7 @@ struct SyntheticStudioOptions {
   bool shadow = true;                         // soft shadow under the figure, darkest alpha below
   double shadow_alpha = 0.45;
   bool spill = true;                          // outline pixels mixed towards the screen colour
-  double spill_mix = 0.15;
+  double spill_mix = 0.25;
   bool navy_trousers = true;
   bool figure = true;
   double figure_x = 0.5;                      // horizontal centre, fraction of the width
@@ -32,6 +32,7 @@ struct SyntheticView {
   cv::Mat true_mask;   // CV_8UC1 255 = figure
   cv::Mat shadow_mask; // CV_8UC1 255 = floor in shadow (alpha < 0.9) outside the figure
   cv::Mat navy_mask;   // CV_8UC1 255 = trouser pixels
+  cv::Mat shadow_region;  // CV_8UC1 255 = the screen behind the pixel is shadowed at all (figure or not)
 };
 
 inline double Lighting(int x, int y, int w, int h) {
@@ -72,7 +73,8 @@ inline SyntheticView RenderSyntheticView(const SyntheticStudioOptions& o, std::u
   std::normal_distribution<float> noise(0.0f, float(o.noise_sigma));
   v.image.create(h, w, CV_8UC3);
   v.shadow_mask = cv::Mat::zeros(h, w, CV_8UC1);
-  const cv::Vec3f shirt_bgr(205, 200, 196), skin_bgr(120, 150, 205), navy_bgr(62, 30, 22), trousers_bgr(120, 120, 120);
+  v.shadow_region = cv::Mat::zeros(h, w, CV_8UC1);
+  const cv::Vec3f shirt_bgr(205, 200, 196), skin_bgr(120, 150, 205), navy_bgr(48, 22, 18), trousers_bgr(120, 120, 120);
   const double shadow_cy = 218 * s, shadow_rx = 70 * s, shadow_ry = 16 * s;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
@@ -84,6 +86,7 @@ inline SyntheticView RenderSyntheticView(const SyntheticStudioOptions& o, std::u
         if (r2 < 1.0) {
           const double alpha = o.shadow_alpha + (1.0 - o.shadow_alpha) * r2;  // soft edge
           bg *= float(alpha);
+          v.shadow_region.at<std::uint8_t>(y, x) = 255;
           if (alpha < 0.9 && !v.true_mask.at<std::uint8_t>(y, x)) v.shadow_mask.at<std::uint8_t>(y, x) = 255;
         }
       }
@@ -96,7 +99,10 @@ inline SyntheticView RenderSyntheticView(const SyntheticStudioOptions& o, std::u
         else
           c = o.navy_trousers ? navy_bgr : trousers_bgr;
         c *= float(0.8 + 0.2 * light);
-        if (o.spill && dist.at<float>(y, x) <= 2.0f) c = (1.0f - float(o.spill_mix)) * c + float(o.spill_mix) * bg;
+        if (o.spill) {  // strongest at the outline, fading inwards (as in the simulator)
+          const float mix = float(o.spill_mix) * std::exp(-(dist.at<float>(y, x) - 1.0f) / 1.5f);
+          c = (1.0f - mix) * c + mix * bg;
+        }
       }
       cv::Vec3b& out = v.image.at<cv::Vec3b>(y, x);
       for (int k = 0; k < 3; ++k) out[k] = cv::saturate_cast<std::uint8_t>(c[k] + noise(rng));

@@ -1,0 +1,74 @@
+// Keys a whole session (docs/keying.md): per camera a KeyerModel from the clean plate (auto-tuned
+// unless turned off), then every frame of every camera in parallel. Writes
+//   <session>/silhouettes/<camera>/<frame, 6 digits>.png  (255 = foreground; none for missing frames)
+//   <session>/silhouettes/preview/<camera>/<frame>.jpg    (overlays, a few frames per camera)
+//   <session>/silhouettes/keying.json                     (settings and per-frame flags)
+//   <session>/silhouettes/key_options.json                (the options of the run)
+// A bad frame or camera is flagged and reported; the session continues.
+#pragma once
+
+#include "capture/keying/auto_tune.h"
+#include "capture/keying/keyer_model.h"
+#include "capture/keying/keying_report.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hullcap {
+class Session;
+}
+
+namespace hullcap::keying {
+
+struct KeySessionOptions {
+  KeyerOptions keyer;              // base settings (auto-tuning refines them per camera)
+  bool auto_tune = true;
+  AutoTuneOptions tune;
+  int tune_frames = 3;             // frames per camera the tuning checks, spread over the session
+  std::vector<std::string> cameras;  // empty = all cameras of the rig
+  int first_frame = -1;            // -1 = the session's first
+  int frame_count = -1;            // -1 = to the session's end
+  bool write_masks = true;
+  int preview_every = 0;           // > 0: a preview every N frames; 0: preview_count per camera
+  int preview_count = 3;           // spread over the frames (0 = no previews)
+  bool evaluate = false;           // compare with <session>/ground_truth/silhouettes when present
+  int png_compression = 1;         // 0..9; masks are lossless either way
+  std::string Check() const;       // empty or a sentence naming the field
+  std::string ToJson() const;      // the options as run (key_options.json)
+};
+
+struct KeySessionResult {
+  KeyingReport report;
+  int cameras = 0;
+  int frames_keyed = 0;            // camera-frames keyed
+  int masks_written = 0;
+  int flagged = 0;                 // camera-frames flagged unusable
+  int previews_written = 0;
+  int chroma_only_cameras = 0;
+  bool evaluated = false;
+  CameraEvaluation evaluation_total;  // over all cameras, when evaluated
+  double seconds = 0;
+  double keying_seconds = 0;       // of which the keying itself (summed over threads)
+  std::string Summary() const;
+};
+
+struct KeySessionCallbacks {
+  std::function<void(int done, int total)> progress;    // serialised; after each camera-frame
+  std::function<void(const std::string&)> warning;      // serialised; one sentence each
+};
+
+// Throws InputError for bad options, an unknown camera name, or an unwritable output folder.
+KeySessionResult KeySession(const Session& session, const KeySessionOptions& options,
+                            const KeySessionCallbacks& callbacks = {});
+
+// Builds the per-camera model from a session's clean plate (chroma-only with a warning when it
+// has none), auto-tuned with `tune_frames` frames when `auto_tune`. For live or distributed use.
+struct CameraModelBuild {
+  KeyerModel model;
+  AutoTuneResult tuning;  // tuning.options == model.options(); notes empty when not tuned
+  bool tuned = false;
+};
+CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeySessionOptions& options);
+
+}  // namespace hullcap::keying
