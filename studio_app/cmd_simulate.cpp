@@ -32,7 +32,7 @@ struct SimulateCommand {
   std::uint32_t body_seed = 1;
   std::uint64_t seed = 1;
   double noise = 2.0;
-  bool no_shadow = false, no_spill = false, flat_lighting = false, no_truth_silhouettes = false;
+  bool no_shadow = false, no_spill = false, flat_lighting = false, no_truth_silhouettes = false, overwrite = false;
   int motion_blur = 0;
   int clean_plate = 20;
   double truth_voxel = 0.01;
@@ -45,6 +45,19 @@ void ProgressBar(int done, int total) {
                width - filled, "                                        ", done, total);
   if (done == total) std::fprintf(stderr, "\n");
   std::fflush(stderr);
+}
+
+// A session folder is written fresh: stale frames of an earlier, longer run would survive otherwise.
+void PrepareFolder(const SimulateCommand& c) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(c.out, ec) || fs::is_empty(c.out, ec)) return;
+  if (!c.overwrite)
+    throw InputError("simulate: the folder '" + c.out + "' is not empty; choose another --out or pass --overwrite");
+  if (!fs::exists(fs::path(c.out) / "session.json"))
+    throw InputError("simulate: '" + c.out + "' is not empty and holds no session.json; refusing to delete it");
+  fs::remove_all(c.out, ec);
+  if (ec) throw InputError("simulate: cannot clear '" + c.out + "': " + ec.message());
 }
 
 void Run(const SimulateCommand& c) {
@@ -79,6 +92,7 @@ void Run(const SimulateCommand& c) {
   o.write_true_silhouettes = !c.no_truth_silhouettes;
   if (const std::string err = o.Check(); !err.empty()) throw InputError("simulate: " + err);
 
+  PrepareFolder(c);
   const int frames = o.frame_count < 0 ? sim::DefaultFrameCount(o.motion) : o.frame_count;
   std::cout << "simulating '" << c.motion << "': " << frames << " frames, " << o.rig.CameraCount() << " cameras "
             << o.rig.cameras[0].width << "x" << o.rig.cameras[0].height << ", performer " << o.performer.height
@@ -139,6 +153,7 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--truth-voxel", c->truth_voxel, "Voxel size of the true occupancy, metres (0 = none)")
       ->capture_default_str();
   cmd->add_flag("--no-truth-silhouettes", c->no_truth_silhouettes, "Do not write the true silhouettes");
+  cmd->add_flag("--overwrite", c->overwrite, "Replace an existing session in --out");
   cmd->add_option("--mesh-cell", c->mesh_cell, "Skin polygonisation cell, metres (0 = automatic)")->capture_default_str();
   cmd->callback([c] { Run(*c); });
 }
