@@ -29,10 +29,10 @@ Eigen::Vector3f StudioColour(const StudioGeometry& s, const Eigen::Vector3d& o, 
   // Chroma blue (sRGB about 24, 70, 186), BGR order.
   const Eigen::Vector3f blue(186.0f, 70.0f, 24.0f);
   Eigen::Vector3d floor;
-  double light = 1.0, azimuth = 0.0;
+  double light = 1.0;
+  Eigen::Vector2d rel = Eigen::Vector2d::Zero();
   if (FloorHit(s, o, d, &floor)) {
-    const Eigen::Vector2d rel = floor.head<2>() - s.centre;
-    azimuth = std::atan2(rel.y(), rel.x());
+    rel = floor.head<2>() - s.centre;
     // Brighter under the lights in the middle, joining the wall's level at the cove.
     const double r = rel.norm() / s.wall_radius;
     light = 0.86 + 0.10 * (1.0 - r * r);
@@ -45,13 +45,14 @@ Eigen::Vector3f StudioColour(const StudioGeometry& s, const Eigen::Vector3d& o, 
     const double t = (-b + std::sqrt(disc)) / (2 * a);
     const Eigen::Vector3d w = o + t * d;
     if (w.z() > s.wall_height || t <= 0) return Eigen::Vector3f(42, 40, 40);  // dark ceiling
-    const Eigen::Vector2d rel = w.head<2>() - s.centre;
-    azimuth = std::atan2(rel.y(), rel.x());
+    rel = w.head<2>() - s.centre;
     // Darker towards the top of the wall, away from the lights.
     light = 0.86 - 0.16 * std::clamp(w.z() / 4.0, 0.0, 1.0);
   }
   if (!uneven) return blue * 0.9f;
-  light *= 1.0 + 0.12 * std::cos(azimuth - 0.6);  // one side of the studio better lit
+  // One side of the studio better lit: cos(azimuth - 0.6) without the trigonometry.
+  const double r = rel.norm();
+  if (r > 1e-9) light *= 1.0 + 0.12 * (rel.x() * 0.8253356149 + rel.y() * 0.5646424734) / r;
   return blue * float(light);
 }
 
