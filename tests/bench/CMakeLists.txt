@@ -18,3 +18,8 @@ hullcap_add_benchmark(bench_keying bench_keying.cpp hullcap_keying opencv_imgpro
 if(TARGET hullcap_sim)
   hullcap_add_benchmark(bench_keying_accuracy bench_keying_accuracy.cpp hullcap_keying hullcap_sim TBB::tbb)
 endif()
+if(TARGET distributed_probe AND MPIEXEC_EXECUTABLE)
+  hullcap_add_benchmark(bench_distributed bench_distributed.cpp hullcap_distributed_probe nlohmann_json::nlohmann_json)
+  target_compile_definitions(bench_distributed PRIVATE HULLCAP_MPIEXEC="${MPIEXEC_EXECUTABLE}" HULLCAP_PROBE="$<TARGET_FILE:distributed_probe>")
+  add_dependencies(bench_distributed distributed_probe)
+endif()

@@ -24,7 +24,9 @@ if(HULLCAP_WITH_MPI)
   target_compile_definitions(distributed_mpi_test PRIVATE
     HULLCAP_MPIEXEC="${MPIEXEC_EXECUTABLE}" HULLCAP_PROBE="$<TARGET_FILE:distributed_probe>")
   if(TARGET hullcap)
-    # `hullcap batch` itself under mpirun.
+    # `hullcap batch` itself under mpirun; the carve stage on analytic silhouettes (tests/carve).
+    target_sources(distributed_mpi_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/carve/analytic_scene.cpp)
+    target_link_libraries(distributed_mpi_test PRIVATE hullcap_rigs TBB::tbb opencv_imgcodecs)
     target_compile_definitions(distributed_mpi_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
     add_dependencies(distributed_mpi_test hullcap)
   endif()

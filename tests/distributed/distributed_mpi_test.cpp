@@ -16,6 +16,13 @@
 #include <filesystem>
 #include <thread>
 
+#ifdef HULLCAP_EXE
+#include "rigs/atomic_file.h"
+#include "tests/carve/analytic_scene.h"
+
+#include <opencv2/imgcodecs.hpp>
+#endif
+
 namespace hullcap::distributed {
 namespace {
 
@@ -189,26 +196,68 @@ TEST_F(MpiRunTest, AKilledWorkerLeavesValidFramesAndARerunFinishes) {
 }
 
 #ifdef HULLCAP_EXE
-// The product command: `hullcap batch` over two sessions, pooled over 3 ranks, against one process.
-TEST_F(MpiRunTest, HullcapBatchDigestUnderMpirunMatchesOneProcess) {
-  const std::string a = tmp / "a", b = tmp / "b";
-  Make(a, 9);
-  Make(b, 4);
-  ASSERT_EQ(Wait(Spawn({HULLCAP_EXE, "batch", a, b, "--stages", "digest", "--quiet"}, log), std::chrono::seconds(60)), 0)
+// The product command: `hullcap batch --stages digest,carve` over 3 ranks writes what one process
+// writes: the digest byte for byte (every frame flagged here: the session has silhouettes only), the
+// hulls as `hullcap carve` writes them (carve.json up to its wall-clock timing fields).
+TEST_F(MpiRunTest, HullcapBatchUnderMpirunMatchesHullcapCarveAndOneProcess) {
+  const auto& cache = hullcap::testing::RingRayCache(160, 120);
+  const Rig& rig = cache.rig();
+  const std::string s = tmp / "carve";
+  const int frames = 6;
+  SessionInfo info;
+  info.frame_count = frames;
+  SessionWriter(s, info, rig).Finish();
+  for (int f = 0; f < frames; ++f) {
+    hullcap::testing::Shape shape;
+    shape.parts.push_back(hullcap::testing::Primitive::Sphere({0.08 * f, 0.0, 1.0}, 0.3));
+    shape.parts.push_back(hullcap::testing::Primitive::Capsule({0.0, 0.05 * f, 0.2}, {0.0, 0.0, 0.8}, 0.12));
+    const std::vector<cv::Mat> masks = cache.Render(shape);
+    for (int c = 0; c < rig.CameraCount(); ++c) {
+      if (f == 3 && c == 5) continue;  // a missing silhouette: frame 3 is flagged
+      const std::string folder = s + "/silhouettes/" + rig.cameras[c].name;
+      fs::create_directories(folder);
+      char name[16];
+      std::snprintf(name, sizeof name, "/%06d.png", f);
+      ASSERT_TRUE(cv::imwrite(folder + name, masks[c]));
+    }
+  }
+  ASSERT_EQ(Wait(Spawn({HULLCAP_EXE, "carve", s, "--voxel", "0.03"}, log), std::chrono::seconds(120)), 0) << Log();
+  ASSERT_EQ(Wait(Spawn({HULLCAP_EXE, "batch", s, "--stages", "digest", "--quiet"}, log), std::chrono::seconds(60)), 0)
       << Log();
-  const auto ref_a = testing::Snapshot(a + "/digest"), ref_b = testing::Snapshot(b + "/digest");
-  ASSERT_TRUE(ref_a.count("digest.json")) << Log();
-  fs::remove_all(a + "/digest");
-  fs::remove_all(b + "/digest");
+  auto reference = testing::Snapshot(s + "/hulls");
+  const auto digest_reference = testing::Snapshot(s + "/digest");
+  ASSERT_TRUE(digest_reference.count("digest.json")) << Log();
+  fs::rename(s + "/hulls", tmp / "hulls_reference");
+  fs::rename(s + "/digest", tmp / "digest_reference");
   std::vector<std::string> args = MpiRun(3, {});
   args.back() = HULLCAP_EXE;  // in place of the probe
-  for (const std::string& x : {std::string("batch"), a, b, std::string("--stages"), std::string("digest"),
-                               std::string("--stats"), tmp / "stats.json"})
+  for (const std::string& x : {std::string("batch"), s, std::string("--stages"), std::string("digest,carve"),
+                               std::string("--voxel"), std::string("0.03")})
     args.push_back(x);
-  ASSERT_EQ(Wait(Spawn(args, log), std::chrono::seconds(60)), 0) << Log();
-  EXPECT_EQ(testing::Snapshot(a + "/digest"), ref_a);
-  EXPECT_EQ(testing::Snapshot(b + "/digest"), ref_b);
+  ASSERT_EQ(Wait(Spawn(args, log), std::chrono::seconds(120)), 0) << Log();
   EXPECT_NE(Log().find("3 ranks (MPI)"), std::string::npos) << Log();
+  EXPECT_EQ(testing::Snapshot(s + "/digest"), digest_reference);
+  auto batch = testing::Snapshot(s + "/hulls");
+  for (auto it = batch.begin(); it != batch.end();)
+    it = it->first.rfind("frame_records/", 0) == 0 ? batch.erase(it) : std::next(it);
+  // Timings differ between any two runs; everything else is equal.
+  auto untimed = [](const std::string& text) {
+    nlohmann::json j = nlohmann::json::parse(text);
+    for (auto& f : j.at("frames"))
+      for (const char* t : {"carve_ms", "surface_ms", "mesh_ms"}) f.erase(t);
+    return j;
+  };
+  ASSERT_TRUE(reference.count("carve.json"));
+  ASSERT_TRUE(batch.count("carve.json")) << Log();
+  EXPECT_EQ(untimed(batch.at("carve.json")), untimed(reference.at("carve.json")));
+  EXPECT_EQ(untimed(batch.at("carve.json")).at("frames_flagged"), 1);
+  reference.erase("carve.json");
+  batch.erase("carve.json");
+  EXPECT_EQ(batch.size(), reference.size());
+  for (const auto& [name, bytes] : reference) {
+    ASSERT_TRUE(batch.count(name)) << name << " missing from the batch output";
+    EXPECT_TRUE(batch.at(name) == bytes) << name << " differs";
+  }
 }
 #endif
 
