@@ -59,12 +59,13 @@ struct CleanupOptions {
   // Outline pixels are mixtures of body and screen (lens blur, spill). One whose colour lies less
   // than this fraction of the way from the clean plate to the nearest interior body colour is
   // mostly screen and is dropped (combined mode; 0 = off). The true mask counts pixel centres.
-  double outline_min_mix = 0.4;
+  double outline_min_mix = 0.25;
   int open_radius = 0;                   // pixels; morphological opening (0 = off)
   int close_radius = 0;                  // pixels; morphological closing (0 = off)
   double min_component_fraction = 2e-4;  // drop foreground components smaller than this share of the image
   double min_component_of_largest = 0.01;  // ... or smaller than this share of the largest component
-  double max_hole_fraction = 1e-3;       // fill enclosed background holes up to this share of the image
+  double max_hole_fraction = 3e-5;       // fill enclosed background holes up to this share of the image (true
+                                         // gaps, between the legs say, can be a few hundred pixels)
   int trimap_radius = 0;                 // pixels; > 0 also makes a trimap (unknown band around the outline)
   std::string Check() const;
 };
