@@ -31,7 +31,7 @@ void SampleShape(const SegmentShape& s, double h, std::mt19937& rng, std::vector
     for (int it = 0; it < nt; ++it) {
       const double z = s.z0 + (iz + u(rng)) * len / nz;
       const double t = 2 * kPi * (it + u(rng)) / nt;
-      p->emplace_back(s.rx * std::cos(t), s.ry * std::sin(t), z);
+      p->emplace_back(s.cx + s.rx * std::cos(t), s.ry * std::sin(t), z);
       n->push_back(Eigen::Vector3d(std::cos(t) / s.rx, std::sin(t) / s.ry, 0).normalized());
     }
   }
@@ -48,7 +48,7 @@ void SampleShape(const SegmentShape& s, double h, std::mt19937& rng, std::vector
         const double phi = 0.5 * kPi * (ip + u(rng)) / nphi;
         const double t = 2 * kPi * (it + u(rng)) / ring;
         const double c = std::cos(phi), sn = std::sin(phi);
-        p->emplace_back(s.rx * c * std::cos(t), s.ry * c * std::sin(t), zc + sign * rc * sn);
+        p->emplace_back(s.cx + s.rx * c * std::cos(t), s.ry * c * std::sin(t), zc + sign * rc * sn);
         n->push_back(Eigen::Vector3d(c * std::cos(t) / s.rx, c * std::sin(t) / s.ry, sign * sn / rc).normalized());
       }
     }
@@ -71,7 +71,8 @@ bool SegmentShape::Contains(const Eigen::Vector3d& q, double margin) const {
   const double dz = q.z() - std::clamp(q.z(), z0, z1);
   const double ax = rx + margin, ay = ry + margin, az = rc + margin;
   if (ax <= 0 || ay <= 0 || az <= 0) return false;
-  return (q.x() / ax) * (q.x() / ax) + (q.y() / ay) * (q.y() / ay) + (dz / az) * (dz / az) <= 1.0;
+  const double x = q.x() - cx;
+  return (x / ax) * (x / ax) + (q.y() / ay) * (q.y() / ay) + (dz / az) * (dz / az) <= 1.0;
 }
 
 SyntheticBody MakeSyntheticBody(const SyntheticBodyOptions& o) {
@@ -119,8 +120,9 @@ SyntheticBody MakeSyntheticBody(const SyntheticBodyOptions& o) {
   b.landmarks.up = Eigen::Vector3d::UnitZ();
   b.model = BuildHumanoidModel(b.landmarks);
 
-  auto shape = [s](double rx, double ry, double z0, double z1) {
+  auto shape = [s](double rx, double ry, double z0, double z1, double cx = 0.0) {
     SegmentShape sh;
+    sh.cx = s * cx;
     sh.rx = s * rx;
     sh.ry = s * ry;
     sh.z0 = s * z0;
@@ -128,20 +130,20 @@ SyntheticBody MakeSyntheticBody(const SyntheticBodyOptions& o) {
     return sh;
   };
   b.shapes.resize(kHumanoidJointCount);
-  b.shapes[int(H::kHips)] = shape(0.11, 0.17, -0.06, 0.10);
+  b.shapes[int(H::kHips)] = shape(0.11, 0.17, -0.10, 0.0);
   b.shapes[int(H::kSpine)] = shape(0.10, 0.15, 0.0, 0.15);
-  b.shapes[int(H::kChest)] = shape(0.11, 0.17, 0.0, 0.20);
-  b.shapes[int(H::kNeck)] = shape(0.055, 0.05, 0.0, 0.10);
-  b.shapes[int(H::kHead)] = shape(0.10, 0.085, 0.07, 0.14);
+  b.shapes[int(H::kChest)] = shape(0.11, 0.17, 0.0, 0.16);
+  b.shapes[int(H::kNeck)] = shape(0.07, 0.045, 0.0, 0.10);
+  b.shapes[int(H::kHead)] = shape(0.10, 0.08, 0.07, 0.14);
   for (int arm : {int(H::kLeftArm), int(H::kRightArm)}) {
-    b.shapes[arm] = shape(0.048, 0.042, 0.0, 0.29);
-    b.shapes[arm + 1] = shape(0.040, 0.033, 0.0, 0.26);
-    b.shapes[arm + 2] = shape(0.045, 0.018, 0.02, 0.16);
+    b.shapes[arm] = shape(0.05, 0.04, 0.0, 0.29);
+    b.shapes[arm + 1] = shape(0.042, 0.032, 0.0, 0.26);
+    b.shapes[arm + 2] = shape(0.045, 0.018, 0.02, 0.16, 0.012);
   }
   for (int leg : {int(H::kLeftUpLeg), int(H::kRightUpLeg)}) {
-    b.shapes[leg] = shape(0.075, 0.068, 0.0, 0.43);
-    b.shapes[leg + 1] = shape(0.055, 0.05, 0.0, 0.42);
-    b.shapes[leg + 2] = shape(0.035, 0.045, -0.03, 0.14);
+    b.shapes[leg] = shape(0.08, 0.066, 0.0, 0.43);
+    b.shapes[leg + 1] = shape(0.058, 0.046, 0.0, 0.42);
+    b.shapes[leg + 2] = shape(0.03, 0.05, -0.03, 0.14, -0.012);
   }
   return b;
 }

@@ -3,7 +3,8 @@
 // as a surface with outward normals. Samples inside another segment are dropped, so the surface is
 // that of the union of the segments (like a visual hull of the body, without its concavity errors).
 //
-// Posed surfaces are drawn afresh (another seed) rather than moved template points, so a tracker never
+// Every cross-section is clearly elliptic, so a segment's twist about its own bone shows in its
+// surface (a tracker cannot see the twist of a round cylinder). Posed surfaces are drawn afresh (another seed) rather than moved template points, so a tracker never
 // sees the template's own samples.
 #pragma once
 
@@ -31,11 +32,14 @@ struct SyntheticBodyOptions {
   std::string Check() const;
 };
 
-// Shape of one segment in its joint's fixed frame: {(x, y, z): (x/rx)^2 + (y/ry)^2 + (dz/rc)^2 <= 1}
-// with dz = z - clamp(z, z0, z1) and rc = min(rx, ry): an elliptic cylinder from z0 to z1 with caps.
+// Shape of one segment in its joint's fixed frame:
+// {(x, y, z): ((x - cx)/rx)^2 + (y/ry)^2 + (dz/rc)^2 <= 1} with dz = z - clamp(z, z0, z1) and
+// rc = min(rx, ry): an elliptic cylinder from z0 to z1 with caps, its axis cx off the bone (which
+// makes a flat hand or foot look different when turned half a turn about its bone).
 struct SegmentShape {
   double rx = 0.05, ry = 0.05;  // metres
   double z0 = 0.0, z1 = 0.1;    // metres along the bone
+  double cx = 0.0;              // metres: offset of the axis along the frame's X
   bool Contains(const Eigen::Vector3d& p_local, double margin = 0.0) const;
 };
 

@@ -1,0 +1,128 @@
+// Hierarchical rotation-only ICP: the pose of a body template in one frame's hull ("Hierarchical 3D
+// Pose Estimation for Articulated Human Body Models from a Sequence of Volume Data", section 3.2;
+// docs/icp.md).
+//
+//  1. The root (lower torso) is fitted with free 6-DOF ICP, from several orientations about the
+//     vertical (or from a given start pose); the best few hypotheses are carried on.
+//  2. Every other segment, parents before children, is fitted by ICP that only rotates it about its
+//     joint centre, which the parent's fit has fixed. Data points a fitted segment explains are
+//     removed before the segments after it are fitted, so a child never lands on its parent's points.
+//     Each segment starts from its neutral rotation and the best of a coarse grid of rotations its
+//     DOFs allow; one that still matches poorly is retried from more of the grid.
+//  3. An articulated refinement moves all joints together against the same data (not in the paper;
+//     articulated_refinement.h), removing the error the hierarchy passes down its chains.
+//  4. Surplus DOFs shift to the parents (elbow to shoulder, knee to hip) and joint limits are
+//     enforced (dof_shifting.h).
+//  5. The result carries the pose, the fit's residual, inlier ratio, per-segment figures and a status:
+//     ok, poor (flagged, with a reason) or failed (no usable pose, with a reason).
+//
+// FitFrame is a pure function of (model, frame points, options, optional start pose): frames are
+// independent and may be solved in parallel or on other machines. By default each frame is solved
+// from the template alone (no drift); a start pose (the previous frame's) is optional.
+#pragma once
+
+#include "icp/articulated_refinement.h"
+#include "icp/dof_shifting.h"
+#include "icp/icp_model.h"
+#include "icp/segment_icp.h"
+#include "skeleton/body_pose.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <string>
+#include <vector>
+
+namespace hullcap {
+
+struct FrameFitOptions {
+  // 6-DOF root fit: a wider first gate, because the template starts only roughly placed.
+  IcpSchedule root = [] {
+    IcpSchedule s;
+    s.start_distance = 0.2;
+    s.max_iterations = 40;
+    return s;
+  }();
+  // Rotation-only fits: coarse enough to be quick, the refinement below brings the precision.
+  IcpSchedule segment = [] {
+    IcpSchedule s;
+    s.shrink = 0.7;
+    s.end_distance = 0.03;
+    s.max_iterations = 10;
+    s.max_samples = 60;
+    s.max_data_points = 80;
+    s.converged_angle = 5e-4;
+    return s;
+  }();
+  int root_yaw_candidates = 8;   // root starting orientations about the vertical (360 / n apart), >= 1
+  int root_ranking_iterations = 10;  // ICP iterations per root start to rank the starts, >= 1
+  // Root fits carried through the whole hierarchy (the best, then ones turned > 90 degrees from it);
+  // the best of them is refined. >= 1; more are tried on recovery.
+  int root_hypotheses = 2;
+  double data_spacing = 0.02;    // metres: the hull's points are thinned to this spacing before fitting, > 0
+  double claim_distance = 0.02;  // metres: a data point within this of a fitted segment is explained by it, > 0
+  double claim_normal_dot = 0.0; // ... if the normals agree this much, in [-1, 1]
+  // Each segment's ICP starts from the start pose's rotation (if given) and the neutral one; when the
+  // best of those matches less than coarse_accept_ratio of its samples, also from the best
+  // `coarse_starts` rotations of a coarse grid (hinge angles every 15 degrees; ball joints: the bone
+  // along `coarse_directions` directions), scored by the share of samples within coarse_gate of data.
+  int coarse_starts = 2;           // >= 0; 0 = neutral (and start pose) only, as in the paper
+  double coarse_accept_ratio = 0.85;  // in [0, 1]; 1 = always try the grid
+  int coarse_directions = 48;      // >= 4
+  double coarse_gate = 0.03;       // metres, > 0
+  // A segment whose inlier ratio stays below this after its fit is retried from 3 more grid starts.
+  double segment_retry_ratio = 0.6;  // in [0, 1]; 0 = never retry
+  // Frame status: poor below poor_inlier_ratio (flagged), failed below failed_inlier_ratio.
+  double poor_inlier_ratio = 0.7;    // in [0, 1]
+  double failed_inlier_ratio = 0.35; // in [0, poor_inlier_ratio]
+  double segment_poor_ratio = 0.5;   // a segment matching less than this flags the frame poor, in [0, 1]
+  double inlier_distance = 0.02;     // metres: model point within this of the data (normals agreeing) = inlier
+  int min_data_points = 200;         // fewer surface points than this: failed
+  // When the fit is poor: try every root orientation (not just the best hypotheses) and, with a start
+  // pose, also the template's own start; keep the best.
+  bool recover = true;
+  RefineOptions refine;  // articulated refinement after the hierarchy (iterations = 0: the paper alone)
+  DofShiftOptions dof;
+  std::string Check() const;  // empty when valid, else a sentence naming the field
+};
+
+enum class FitStatus { kOk, kPoor, kFailed };
+const char* ToString(FitStatus status);  // "ok", "poor", "failed"
+
+struct SegmentFitSummary {
+  int samples = 0;          // model samples of the segment
+  int inliers = 0;          // in the final pose, against all data
+  double inlier_ratio = 0;
+  double rms = 0;           // metres, point-to-plane of the inliers
+  int iterations = 0;       // of the segment's ICP (its chosen start)
+  bool converged = false;
+  int retries = 0;          // extra starting rotations tried
+};
+
+struct FrameFit {
+  FitStatus status = FitStatus::kFailed;
+  std::string reason;                       // a sentence when status != kOk
+  BodyPose pose;                            // within the joint limits, each joint's own DOFs
+  std::vector<Eigen::Isometry3d> world_from_joint;  // forward kinematics of pose
+  double residual_rms = 0;                  // metres: point-to-plane RMS of all inliers
+  double inlier_ratio = 0;                  // model samples with a hull point within inlier_distance
+  double data_explained = 0;                // (thinned) hull points within inlier_distance of the posed model
+  std::vector<SegmentFitSummary> segments;  // per joint
+  int root_candidates = 0;                  // root starting orientations fitted
+  int hypotheses = 0;                       // full hierarchies solved
+  bool recovered = false;                   // the answer came from the recovery path
+  bool from_start_pose = false;             // the answer grew from the given start pose
+  RefineResult refine;                      // of the chosen hypothesis
+  DofShiftReport dof;
+  double seconds = 0;
+  std::string Summary() const;              // one line
+};
+
+// points/normals: the frame's hull surface (world metres, unit outward normals), same length.
+// start: optional pose to start from (e.g. the previous frame's); null = from the template alone.
+// Throws InputError for invalid options or mismatched arrays; a bad frame is a status, not a throw.
+FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& points,
+                  const std::vector<Eigen::Vector3f>& normals, const FrameFitOptions& options,
+                  const BodyPose* start = nullptr);
+
+}  // namespace hullcap

@@ -1,0 +1,58 @@
+// The body template prepared for hierarchical ICP: per segment, its surface in the segment's own
+// fixed frame, a subsample for model-to-data correspondences, a KD-tree for data-to-model look-ups
+// and a bounding sphere. Built once from a BodyTemplate and never changed (an immutable model, shared
+// read-only by every frame and thread).
+#pragma once
+
+#include "icp/point_tree.h"
+#include "skeleton/body_template.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace hullcap {
+
+struct IcpModelOptions {
+  double sample_spacing = 0.02;  // metres: spacing of the model-to-data subsample per segment, > 0
+  int min_samples = 40;          // per segment: at least this many samples (or all points), >= 1
+  std::string Check() const;     // empty when valid, else a sentence naming the field
+};
+
+struct SegmentSurface {
+  std::vector<Eigen::Vector3f> points;   // the segment's template points in its fixed frame, metres
+  std::vector<Eigen::Vector3f> normals;  // unit, same frame
+  std::vector<int> samples;              // indices into points: the model-to-data subsample
+  PointTree tree;                        // over points
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();  // bounding sphere of points, fixed frame
+  float radius = 0;                                  // metres
+};
+
+class IcpModel {
+ public:
+  // Throws InputError when the template fails BodyTemplate::Check() or the options are invalid.
+  static IcpModel Prepare(const BodyTemplate& body, const IcpModelOptions& options = {});
+
+  const KinematicModel& kinematics() const { return kinematics_; }
+  const SegmentSurface& segment(int i) const { return segments_[i]; }
+  int SegmentCount() const { return int(segments_.size()); }
+  int SampleCount() const;  // model-to-data samples over all segments
+  const Eigen::Vector3d& up() const { return up_; }
+  // Centroid of the whole template surface in the neutral pose, world metres.
+  const Eigen::Vector3d& neutral_centroid() const { return neutral_centroid_; }
+  const IcpModelOptions& options() const { return options_; }
+
+ private:
+  KinematicModel kinematics_;
+  std::vector<SegmentSurface> segments_;
+  Eigen::Vector3d up_ = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d neutral_centroid_ = Eigen::Vector3d::Zero();
+  IcpModelOptions options_;
+};
+
+// Deterministic spatial subsample: one point per cube of edge `spacing` (the one closest to the
+// cube's centre), in ascending index order.
+std::vector<int> SubsampleBySpacing(const std::vector<Eigen::Vector3f>& points, double spacing);
+
+}  // namespace hullcap

@@ -1,0 +1,119 @@
+#include "icp/hierarchical_icp.h"
+
+#include "rigs/input_error.h"
+
+#include "skeleton/forward_kinematics.h"
+#include "skeleton/joint_rotation.h"
+#include "skeleton/synthetic_body.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+namespace hullcap {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+class HierarchicalIcpTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    body_ = new SyntheticBody(MakeSyntheticBody());
+    model_ = new IcpModel(IcpModel::Prepare(MakeSyntheticTemplate(*body_)));
+  }
+  static void TearDownTestSuite() {
+    delete model_;
+    delete body_;
+  }
+  static SyntheticBody* body_;
+  static IcpModel* model_;
+};
+SyntheticBody* HierarchicalIcpTest::body_ = nullptr;
+IcpModel* HierarchicalIcpTest::model_ = nullptr;
+
+// A random pose through forward kinematics, sampled afresh as a surface: every segment's direction
+// comes back within 1 degree, every joint centre within 5 mm, every joint's whole motion rotation
+// (which adds the twist of a segment about its own bone, the least visible part) within 3 degrees,
+// and the frame is flagged ok.
+TEST_F(HierarchicalIcpTest, RecoversRandomPosesWithinOneDegreePerJoint) {
+  const KinematicModel& m = body_->model;
+  std::mt19937 rng(1234);
+  const FrameFitOptions options;
+  for (int t = 0; t < 6; ++t) {
+    const BodyPose truth = RandomPose(*body_, RandomPoseOptions{}, rng);
+    const TemplateSurface data = SampleSyntheticSurface(*body_, truth, 0.01, 1000 + t);
+    const FrameFit fit = FitFrame(*model_, data.positions, data.normals, options);
+    EXPECT_EQ(fit.status, FitStatus::kOk) << fit.Summary();
+    const auto wt = ForwardKinematics(m, truth);
+    double worst_dir = 0, worst_rot = 0;
+    for (int i = 0; i < m.JointCount(); ++i) {
+      const double dir = std::acos(std::min(1.0, BoneDirectionWorld(fit.world_from_joint, i).dot(BoneDirectionWorld(wt, i)))) * kRadToDeg;
+      const double rot = RotationAngleBetween(MotionRotation(m, fit.pose, i), MotionRotation(m, truth, i)) * kRadToDeg;
+      EXPECT_LT(dir, 1.0) << "pose " << t << " joint " << m.name(i);
+      EXPECT_LT(rot, 3.0) << "pose " << t << " joint " << m.name(i);
+      EXPECT_LT((fit.world_from_joint[i].translation() - wt[i].translation()).norm(), 0.005) << m.name(i);
+      worst_dir = std::max(worst_dir, dir);
+      worst_rot = std::max(worst_rot, rot);
+    }
+    EXPECT_TRUE(WithinLimits(m, fit.pose, 1e-9));
+    std::printf("pose %d: worst direction %.2f deg, worst joint rotation %.2f deg, %s\n", t, worst_dir, worst_rot,
+                fit.Summary().c_str());
+  }
+}
+
+// Starting from the previous frame's pose finds the same answer.
+TEST_F(HierarchicalIcpTest, StartPoseGivesTheSameAnswer) {
+  const KinematicModel& m = body_->model;
+  std::mt19937 rng(1234);
+  const BodyPose truth = RandomPose(*body_, RandomPoseOptions{}, rng);
+  BodyPose previous = truth;  // a nearby pose: every joint off by a few degrees
+  for (int i = 1; i < m.JointCount(); ++i)
+    for (int k = 0; k < m.DofCount(i); ++k) previous.angles[i][k] += 0.05 * ((i + k) % 2 ? 1 : -1);
+  ClampToLimits(m, &previous);
+  const TemplateSurface data = SampleSyntheticSurface(*body_, truth, 0.01, 77);
+  const FrameFit fit = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{}, &previous);
+  EXPECT_EQ(fit.status, FitStatus::kOk) << fit.Summary();
+  EXPECT_TRUE(fit.from_start_pose);
+  const auto wt = ForwardKinematics(m, truth);
+  for (int i = 0; i < m.JointCount(); ++i) {
+    EXPECT_LT(std::acos(std::min(1.0, BoneDirectionWorld(fit.world_from_joint, i).dot(BoneDirectionWorld(wt, i)))) * kRadToDeg, 1.0)
+        << m.name(i);
+    EXPECT_LT(RotationAngleBetween(MotionRotation(m, fit.pose, i), MotionRotation(m, truth, i)) * kRadToDeg, 3.0)
+        << m.name(i);
+  }
+}
+
+// Bad frames are a status with a reason, not an exception.
+TEST_F(HierarchicalIcpTest, FlagsFramesThatCannotBeFitted) {
+  const FrameFit empty = FitFrame(*model_, {}, {}, FrameFitOptions{});
+  EXPECT_EQ(empty.status, FitStatus::kFailed);
+  EXPECT_NE(empty.reason.find("surface points"), std::string::npos);
+  // Half of the body missing (everything above the pelvis cut away): flagged, not ok.
+  const TemplateSurface full = SampleSyntheticSurface(*body_, NeutralPose(body_->model), 0.01, 5);
+  std::vector<Eigen::Vector3f> p, n;
+  for (int k = 0; k < full.size(); ++k)
+    if (full.positions[k].z() < 0.9f) {
+      p.push_back(full.positions[k]);
+      n.push_back(full.normals[k]);
+    }
+  const FrameFit cut = FitFrame(*model_, p, n, FrameFitOptions{});
+  EXPECT_NE(cut.status, FitStatus::kOk) << cut.Summary();
+  EXPECT_FALSE(cut.reason.empty());
+}
+
+TEST_F(HierarchicalIcpTest, OptionsNameTheWrongField) {
+  FrameFitOptions o;
+  EXPECT_EQ(o.Check(), "");
+  o.segment.trim_fraction = 0;
+  EXPECT_NE(o.Check().find("trim_fraction"), std::string::npos);
+  o = FrameFitOptions{};
+  o.failed_inlier_ratio = 0.9;
+  EXPECT_NE(o.Check().find("failed_inlier_ratio"), std::string::npos);
+  EXPECT_THROW(FitFrame(*model_, {}, {}, o), InputError);
+}
+
+}  // namespace
+}  // namespace hullcap
