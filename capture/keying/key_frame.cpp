@@ -188,21 +188,32 @@ int RefineOutline(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw) {
   std::vector<int> drop;
   for (int y = 2; y < height - 2; ++y) {
     const std::uint8_t* row = raw->ptr<std::uint8_t>(y);
+    const std::uint8_t* up = raw->ptr<std::uint8_t>(y - 1);
+    const std::uint8_t* down = raw->ptr<std::uint8_t>(y + 1);
     for (int x = 2; x < width - 2; ++x) {
-      if (!row[x] || (row[x - 1] && row[x + 1] && fg(x, y - 1) && fg(x, y + 1))) continue;
-      // An outline pixel. F: the interior body colour within 2 pixels that differs most from the plate.
+      if (x + 8 <= width - 2) {  // skip empty stretches 8 pixels at a time
+        std::uint64_t w;
+        std::memcpy(&w, row + x, 8);
+        if (w == 0) {
+          x += 7;
+          continue;
+        }
+      }
+      if (!row[x] || (row[x - 1] && row[x + 1] && up[x] && down[x])) continue;
+      // An outline pixel. F: the body colour 2 or 3 pixels inwards (away from the background
+      // neighbours), whichever differs more from the plate.
+      const int gx = int(row[x + 1] != 0) - int(row[x - 1] != 0), gy = int(down[x] != 0) - int(up[x] != 0);
+      if (gx == 0 && gy == 0) continue;  // a thin part: background on both sides, keep it
       const std::uint8_t* mean = model.mean_bgr() + 3 * (std::size_t(y) * width + x);
       const std::uint8_t* in = image.ptr<std::uint8_t>(y) + 3 * x;
       int best = -1, fb = 0, fgc = 0, fr = 0;
-      for (int v = y - 2; v <= y + 2; ++v) {
-        const std::uint8_t* r = raw->ptr<std::uint8_t>(v);
-        const std::uint8_t* px = image.ptr<std::uint8_t>(v);
-        for (int u = x - 2; u <= x + 2; ++u) {
-          if (!r[u] || !r[u - 1] || !r[u + 1] || !fg(u, v - 1) || !fg(u, v + 1)) continue;
-          const int db = px[3 * u] - mean[0], dg = px[3 * u + 1] - mean[1], dr = px[3 * u + 2] - mean[2];
-          const int d2 = db * db + dg * dg + dr * dr;
-          if (d2 > best) best = d2, fb = db, fgc = dg, fr = dr;
-        }
+      for (int step = 2; step <= 3; ++step) {
+        const int u = std::clamp(x + step * gx, 0, width - 1), v = std::clamp(y + step * gy, 0, height - 1);
+        if (!fg(u, v)) continue;
+        const std::uint8_t* px = image.ptr<std::uint8_t>(v) + 3 * u;
+        const int db = px[0] - mean[0], dg = px[1] - mean[1], dr = px[2] - mean[2];
+        const int d2 = db * db + dg * dg + dr * dr;
+        if (d2 > best) best = d2, fb = db, fgc = dg, fr = dr;
       }
       if (best < 400) continue;  // no interior pixel clearly apart from the screen (thin parts): keep
       const int ib = in[0] - mean[0], ig = in[1] - mean[1], ir = in[2] - mean[2];

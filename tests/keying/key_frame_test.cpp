@@ -33,7 +33,9 @@ TEST(Hsv, MatchesOpenCv) {
   for (int i = 0; i < 64 * 64; ++i) {
     const cv::Vec3f p = bgr.at<cv::Vec3f>(i / 64, i % 64), q = hsv.at<cv::Vec3f>(i / 64, i % 64);
     const Hsv h = BgrToHsv(p[0], p[1], p[2]);
-    if (h.s > 0) EXPECT_NEAR(HueDistanceDeg(h.h_deg, q[0]), 0.0, 0.01);
+    if (h.s > 0) {
+      EXPECT_NEAR(HueDistanceDeg(h.h_deg, q[0]), 0.0, 0.01);
+    }
     EXPECT_NEAR(h.s, q[1], 1e-5);
     EXPECT_NEAR(h.v, q[2], 1e-5);
   }
