@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <cstring>
@@ -31,7 +32,8 @@ std::string RecordOptions::Check() const {
   if (rig.cameras.empty()) return "the rig has no cameras";
   if (seconds < 0) return "seconds must not be negative";
   if (max_framesets < 0) return "max_framesets must not be negative";
-  if (seconds == 0 && max_framesets == 0 && !stop) return "give seconds, max_framesets or a stop flag (it would never stop)";
+  if (seconds == 0 && max_framesets == 0 && last_seq < 0 && !stop)
+    return "give seconds, max_framesets, last_seq or a stop flag (it would never stop)";
   std::string p = profile.Check();
   if (!p.empty()) return "profile: " + p;
   p = profile.CheckAgainstRig(rig);
@@ -196,7 +198,11 @@ RecordResult Record(const RecordOptions& options) {
   std::vector<RecordingCamera> rcams;
   for (const Camera& c : options.rig.cameras) rcams.push_back({c.name, c.serial, c.width, c.height, array.pixel_format()});
   RecordingInfo info;
-  info.fps = array.frame_rate();
+  // Cameras round their frame period (the fake cameras to whole microseconds): keep the rate
+  // asked for unless the cameras run measurably differently.
+  info.fps = std::abs(array.frame_rate() - options.profile.frame_rate) < 1e-3 * options.profile.frame_rate
+                 ? options.profile.frame_rate
+                 : array.frame_rate();
   info.source = options.simulated ? "simulated" : "devices";
   info.grouping = array.grouped_by_trigger() ? "trigger" : "timestamp";
   info.kind = options.kind;
@@ -204,6 +210,7 @@ RecordResult Record(const RecordOptions& options) {
   extra["capture_profile"] = "capture_profile.json";
   extra["configuration"] = "configuration.json";
   extra["devices"] = result.devices;
+  extra["frame_offset"] = options.frame_offset;
   info.extra_json = extra.dump();
   ojson config = ojson::array();
   for (const FeatureReport& r : result.configuration)
@@ -247,7 +254,8 @@ RecordResult Record(const RecordOptions& options) {
       first_seq = v.seq;
     }
     if (writer.status() != WriteStatus::kOk ||
-        (options.max_framesets > 0 && v.seq >= first_seq + options.max_framesets)) {
+        (options.max_framesets > 0 && v.seq >= first_seq + options.max_framesets) ||
+        (options.last_seq >= 0 && v.seq > options.last_seq)) {
       ++not_written;
       finish_now();
       return;
@@ -269,11 +277,13 @@ RecordResult Record(const RecordOptions& options) {
       if (options.live_hook_every_frameset) tap->CallNow(v);
       else tap->Offer(v);
     }
-    if (options.max_framesets > 0 && v.seq >= first_seq + options.max_framesets - 1) finish_now();
+    if ((options.max_framesets > 0 && v.seq >= first_seq + options.max_framesets - 1) ||
+        (options.last_seq >= 0 && v.seq >= options.last_seq))
+      finish_now();
   };
 
-  const auto t0 = std::chrono::steady_clock::now();
   array.Start(sink);
+  const auto t0 = std::chrono::steady_clock::now();  // the time limit counts from streaming
   auto next_progress = t0 + std::chrono::seconds(1);
   for (;;) {
     std::unique_lock<std::mutex> lock(done_mutex);

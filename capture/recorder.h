@@ -39,6 +39,8 @@ struct RecordOptions {
   SimulatedStudioOptions simulation;
   double seconds = 4.0;             // stop after this long; 0 = no time limit
   std::int64_t max_framesets = 0;   // stop after this many frame periods (seq first .. first + n - 1); 0 = none
+  std::int64_t last_seq = -1;       // stop after frameset seq last_seq (simulated playback of n frames: n - 1); -1 = none
+  std::int64_t frame_offset = 0;    // recorded as "frame_offset": session frame index = seq + offset
   RecordingWriterOptions writer;
   std::string kind = "performance";  // session kind on conversion
   // Called for framesets on its own thread with BGR images. By default the latest frameset wins:

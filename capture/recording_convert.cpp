@@ -69,11 +69,16 @@ SessionExportResult ExportSession(const Recording& rec, const SessionExportOptio
   result.first_seq = first;
   result.frame_count = int(last - first + 1);
 
+  // Session frame index = frameset seq (+ the recording's frame offset, for a played-back session),
+  // so the frames of a simulated performance keep the indices of their ground truth.
+  const std::int64_t offset = rec.frame_offset();
+  if (first + offset < 0) throw InputError("recording '" + rec.dir() + "': its frames would get negative indices");
+  result.first_frame = int(first + offset);
   SessionInfo info;
   info.kind = ParseSessionKind(options.kind.empty() ? rec.kind() : options.kind, "export kind");
   info.fps = rec.fps();
   info.frame_count = 0;
-  info.first_frame = 0;
+  info.first_frame = result.first_frame;
   info.image_format = "png";
   SessionWriter writer(options.session_dir, info, rig, options.writer);
   for (const Camera& c : rig.cameras) {
@@ -88,12 +93,12 @@ SessionExportResult ExportSession(const Recording& rec, const SessionExportOptio
   const int ncam = int(rec.cameras().size());
   for (int i = begin; i < end; ++i) {
     const RecordingFrameset& f = rec.Frameset(i);
-    const int frame = int(f.seq - first);
+    const int frame = int(f.seq + offset);
     if (f.seq > previous + 1) {
       result.frames_missing += int(f.seq - previous - 1) * ncam;
-      result.flagged.push_back("frames " + std::to_string(previous + 1 - first) + ".." + std::to_string(f.seq - 1 - first) +
-                               ": no frameset recorded (all cameras missing)");
-      incomplete.push_back({{"frames", {previous + 1 - first, f.seq - 1 - first}}, {"missing", "all"}});
+      result.flagged.push_back("frames " + std::to_string(previous + 1 + offset) + ".." +
+                               std::to_string(f.seq - 1 + offset) + ": no frameset recorded (all cameras missing)");
+      incomplete.push_back({{"frames", {previous + 1 + offset, f.seq - 1 + offset}}, {"missing", "all"}});
     }
     previous = f.seq;
     std::vector<std::string> missing(static_cast<std::size_t>(ncam));
@@ -135,6 +140,7 @@ SessionExportResult ExportSession(const Recording& rec, const SessionExportOptio
   capture["pixel_format"] = rec.cameras().empty() ? "" : PixelFormatName(rec.cameras()[0].format);
   capture["demosaic"] = DemosaicName(options.demosaic);
   capture["first_seq"] = first;
+  capture["frame_offset"] = offset;
   capture["framesets"] = result.framesets;
   capture["frames_missing"] = result.frames_missing;
   capture["incomplete"] = incomplete;

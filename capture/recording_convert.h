@@ -30,13 +30,15 @@ struct SessionExportResult {
   int frame_count = 0;    // session frames (first .. last frameset, gaps included)
   int frames_written = 0;
   int frames_missing = 0;  // camera frames the session lacks (flagged gaps)
-  std::int64_t first_seq = 0;  // frameset seq of session frame 0
+  std::int64_t first_seq = 0;  // frameset seq of the first session frame
+  int first_frame = 0;         // its session frame index: seq + the recording's frame offset
   std::vector<std::string> flagged;  // one sentence per incomplete or unreadable frameset
   std::string Summary() const;
 };
 
-// Session frame i holds frameset seq first_seq + i; framesets the recording lacks and cameras a
-// frameset lacks are missing frames, listed in session.json ("capture") and flagged by Session::Check.
+// Session frame index = frameset seq + the recording's frame offset (0 unless it was recorded from
+// a played-back session); framesets the recording lacks and cameras a frameset lacks are missing
+// frames, listed in session.json ("capture") and flagged by Session::Check.
 SessionExportResult ExportSession(const Recording& recording, const SessionExportOptions& options);
 
 struct RecordingImportOptions {

@@ -83,6 +83,9 @@ Recording Recording::Open(const std::string& dir) {
   r.state_ = doc.value("state", std::string("recording"));
   r.source_ = doc.value("source", std::string("devices"));
   r.kind_ = doc.value("kind", std::string("performance"));
+  if (doc.contains("frame_offset") && !doc.at("frame_offset").is_number_integer())
+    throw InputError(info_path + ": field 'frame_offset' must be an integer");
+  r.frame_offset_ = doc.value("frame_offset", std::int64_t(0));
   r.rig_ = LoadRig((fs::path(dir) / Field<std::string>(doc, "rig", info_path)).string());
   const ojson cams = doc.contains("cameras") ? doc.at("cameras") : ojson();
   if (!cams.is_array() || cams.empty()) throw InputError(info_path + ": field 'cameras' must be a non-empty array");

@@ -54,6 +54,7 @@ class Recording {
   const std::string& state() const { return state_; }    // "complete", "recording" (killed), "disk full", ...
   const std::string& source() const { return source_; }
   const std::string& kind() const { return kind_; }
+  std::int64_t frame_offset() const { return frame_offset_; }  // session frame index = seq + offset
   const std::string& info_json() const { return info_json_; }  // recording.json as read
   std::string StatsJson() const;  // stats.json, or "" when the recorder did not finish
 
@@ -81,6 +82,7 @@ class Recording {
   std::vector<RecordingCamera> cameras_;
   std::vector<std::size_t> record_bytes_;
   double fps_ = 30;
+  std::int64_t frame_offset_ = 0;
   std::string state_, source_, kind_, info_json_;
   std::vector<RecordingFrameset> framesets_;
   std::string tail_note_;

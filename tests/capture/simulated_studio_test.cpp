@@ -117,7 +117,7 @@ TEST(SimulatedStudio, SixteenCamerasRecordLosslesslyAtFullRate) {
   EXPECT_EQ(session.info().frame_count, 8);
   for (int k = 0; k < 8; ++k)
     for (int c = 0; c < 16; c += 5) {
-      const cv::Mat frame = session.ReadFrame(c, k);
+      const cv::Mat frame = session.ReadFrame(c, session.first_frame() + k);
       ASSERT_FALSE(frame.empty());
       BgrToRaw(frame, PixelFormat::kBayerRG8, expected.data());
       ASSERT_EQ(expected, source(c, ex.first_seq + k)) << "session frame " << k << " camera " << c;
@@ -149,7 +149,7 @@ TEST(SimulatedStudio, Rgb8SessionEqualsTheSourceFramesExactly) {
   ASSERT_TRUE(session.Check({true}).ok()) << session.Check().Summary();
   for (int k = 0; k < 12; ++k)
     for (int c = 0; c < 16; ++c) {
-      const cv::Mat frame = session.ReadFrame(c, k);
+      const cv::Mat frame = session.ReadFrame(c, session.first_frame() + k);
       const cv::Mat source = testing::SyntheticFrame(c, std::uint64_t(ex.first_seq + k) % kPrepared, 320, 240);
       ASSERT_EQ(cv::norm(frame, source, cv::NORM_INF), 0.0) << "frame " << k << " camera " << c;
     }
@@ -160,6 +160,7 @@ TEST(SimulatedStudio, Rgb8SessionEqualsTheSourceFramesExactly) {
   EXPECT_EQ(im.frames_written, 12 * 16);
   const Recording again = Recording::Open(io.recording_dir);
   std::vector<std::uint8_t> a, b;
+  ASSERT_EQ(again.Frameset(0).seq, rec.Frameset(0).seq);  // frame indices survive the round trip
   for (int k = 0; k < 12; ++k)
     for (int c = 0; c < 16; ++c) {
       ASSERT_TRUE(rec.ReadRaw(k, c, &a));

@@ -1,0 +1,276 @@
+// Real GigE Vision on loopback: Aravis's fake network cameras (arv-fake-gv-camera-0.8, one process
+// per camera) inside a private network namespace this test makes itself (unshare -rn), so only
+// 127.x addresses of that namespace are ever used. Discovered, configured, software-triggered
+// together and recorded; then again with simulated packet loss.
+#include "capture/devices.h"
+#include "capture/recorder.h"
+#include "capture/recording_convert.h"
+#include "capture/recording_reader.h"
+
+#include "namespace_runner.h"
+#include "rigs/input_error.h"
+#include "test_rig.h"
+
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <thread>
+
+namespace hullcap::capture {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr int kCameras = 4;
+const char* kTool = "arv-fake-gv-camera-0.8";
+
+std::string FreshDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("hullcap_gige_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p.string();
+}
+
+std::string Serial(int i) { return "HCNET-0" + std::to_string(i); }
+std::string Address(int i) { return "127.0.0." + std::to_string(11 + i); }
+
+// The fake cameras, one process each, stopped (by their pids) when the fixture ends.
+class FakeNetworkCameras {
+ public:
+  FakeNetworkCameras(int n, int lost_per_thousand) {
+    for (int i = 0; i < n; ++i) {
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the test
+        const std::string a = Address(i), s = Serial(i), r = std::to_string(lost_per_thousand);
+        if (lost_per_thousand > 0)
+          ::execlp(kTool, kTool, "-i", a.c_str(), "-s", s.c_str(), "-r", r.c_str(), (char*)nullptr);
+        else
+          ::execlp(kTool, kTool, "-i", a.c_str(), "-s", s.c_str(), (char*)nullptr);
+        ::_exit(127);
+      }
+      pids_.push_back(pid);
+    }
+  }
+  ~FakeNetworkCameras() {
+    for (pid_t p : pids_) ::kill(p, SIGTERM);
+    for (pid_t p : pids_) ::waitpid(p, nullptr, 0);
+  }
+  // Waits until all answer discovery; returns how many did.
+  int WaitForDiscovery(double seconds) const {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    int found = 0;
+    while (std::chrono::steady_clock::now() < end) {
+      std::set<std::string> serials;
+      for (const DeviceInfo& d : DiscoverDevices()) serials.insert(d.serial);
+      found = 0;
+      for (int i = 0; i < int(pids_.size()); ++i) found += serials.count(Serial(i)) > 0;
+      if (found == int(pids_.size())) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    return found;
+  }
+
+ private:
+  std::vector<pid_t> pids_;
+};
+
+// Inside the namespace: loopback up, one address per camera.
+void SetUpLoopback(int n) {
+  ASSERT_EQ(testing::Shell("ip link set lo up"), 0);
+  for (int i = 0; i < n; ++i) ASSERT_EQ(testing::Shell("ip addr add " + Address(i) + "/8 dev lo"), 0);
+}
+
+bool RunInNetworkNamespace() {
+  if (testing::InTestNamespace()) return false;  // we are the child: run the body
+  const std::string why = testing::NamespaceUnavailableReason("n");
+  if (!why.empty()) {
+    std::printf("skipped: %s\n", why.c_str());
+    return true;
+  }
+  if (testing::Shell(std::string("command -v ") + kTool + " >/dev/null 2>&1") != 0) {
+    std::printf("skipped: %s (package aravis-tools) is not installed\n", kTool);
+    return true;
+  }
+  EXPECT_EQ(testing::RunCurrentTestInNamespace("n"), 0);
+  return true;
+}
+
+Rig NetworkRig(int n) {
+  Rig rig = testing::SmallRig(n, 640, 480);
+  for (int i = 0; i < n; ++i) rig.cameras[std::size_t(i)].serial = Serial(i);
+  return rig;
+}
+
+CaptureProfile TriggeredProfile() {
+  CaptureProfile p;
+  p.name = "loopback";
+  p.pixel_format = PixelFormat::kMono8;  // the fake camera's test pattern is Mono8
+  p.trigger = TriggerMode::kSoftware;
+  p.frame_rate = 8;        // the fake camera polls for triggers at 25 Hz
+  p.packet_size = 8000;    // loopback MTU is 64 KiB
+  p.packet_resend = false;  // the fake camera does not implement resend
+  p.frame_retention_ms = 60;
+  return p;
+}
+
+// The fake camera's pattern: pixel (x, y) of frame id i is (x + y + i) mod 255.
+bool IsRamp(const std::vector<std::uint8_t>& img, std::uint64_t id) {
+  for (int y = 0; y < 480; y += 7)
+    for (int x = 0; x < 640; x += 5)
+      if (img[std::size_t(y) * 640 + std::size_t(x)] != (std::uint64_t(x + y) + id) % 255) return false;
+  return true;
+}
+
+TEST(GigeLoopback, DiscoversConfiguresTriggersAndRecordsOneFramePerTrigger) {
+  if (RunInNetworkNamespace()) return;
+  SetUpLoopback(kCameras);
+  FakeNetworkCameras cameras(kCameras, 0);
+  ASSERT_EQ(cameras.WaitForDiscovery(10), kCameras);
+
+  // What `hullcap devices` shows.
+  const std::vector<DeviceInfo> devices = DiscoverDevices();
+  const Rig rig = NetworkRig(kCameras);
+  const RigDeviceMatch match = MatchRig(rig, devices);
+  EXPECT_TRUE(match.missing.empty());
+  for (const auto& [name, d] : match.found) EXPECT_EQ(d.address.rfind("127.0.0.", 0), 0u) << d.address;
+  const DeviceDescription desc = DescribeDevice(match.found[0].second.id);
+  EXPECT_EQ(desc.error, "");
+  EXPECT_NE(std::find(desc.pixel_formats.begin(), desc.pixel_formats.end(), "Mono8"), desc.pixel_formats.end());
+
+  // A camera of the rig that is not there is named with its serial.
+  Rig bigger = NetworkRig(kCameras + 1);
+  RecordOptions missing;
+  missing.out_dir = FreshDir("missing");
+  missing.rig = bigger;
+  missing.profile = TriggeredProfile();
+  missing.discovery_timeout_s = 1;
+  try {
+    Record(missing);
+    ADD_FAILURE() << "a missing camera must be refused";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(bigger.cameras[kCameras].name + " (serial " + Serial(kCameras) + ")"), std::string::npos) << m;
+  }
+  EXPECT_NE(MatchRig(bigger, devices).MissingSentence(bigger.name).find(Serial(kCameras)), std::string::npos);
+
+  RecordOptions o;
+  o.out_dir = FreshDir("triggered");
+  o.rig = rig;
+  o.profile = TriggeredProfile();
+  o.seconds = 2.5;
+  const RecordResult r = Record(o);
+  std::printf("%s\n", r.Summary().c_str());
+  for (const std::string& line : r.stats.Table()) std::printf("%s\n", line.c_str());
+  for (const FeatureReport& f : r.configuration)
+    if (f.camera == rig.cameras[0].name) std::printf("  %s\n", f.Describe().c_str());
+  ASSERT_EQ(r.status, RecordStatus::kComplete) << r.message;
+  EXPECT_GE(r.stats.framesets.triggers, 12u);
+  EXPECT_EQ(r.stats.framesets.incomplete_kept, 0u);
+  EXPECT_EQ(r.stats.dropped_framesets(), 0u);
+  EXPECT_EQ(r.stats.total_failed(), 0u);
+
+  const Recording rec = Recording::Open(o.out_dir);
+  EXPECT_EQ(rec.source(), "devices");
+  // One frameset per trigger, one frame per trigger per camera: consecutive triggers, consecutive
+  // frame ids, every image the camera's pattern for its id.
+  ASSERT_GE(rec.FramesetCount(), int(r.stats.framesets.triggers) - 1);
+  std::vector<std::uint8_t> raw;
+  std::vector<std::uint64_t> last_id(kCameras, 0);
+  for (int i = 0; i < rec.FramesetCount(); ++i) {
+    ASSERT_EQ(rec.Frameset(i).seq, i) << "trigger sequence";
+    ASSERT_TRUE(rec.Frameset(i).Complete());
+    for (int c = 0; c < kCameras; ++c) {
+      RecordedFrameInfo info;
+      std::string err;
+      ASSERT_TRUE(rec.ReadRaw(i, c, &raw, &info, &err)) << err;
+      if (i > 0) {
+        EXPECT_EQ(info.frame_id, last_id[std::size_t(c)] + 1) << "camera " << c << " frameset " << i;
+      }
+      last_id[std::size_t(c)] = info.frame_id;
+      EXPECT_TRUE(IsRamp(raw, info.frame_id)) << "camera " << c << " frameset " << i;
+    }
+  }
+  fs::remove_all(o.out_dir);
+}
+
+TEST(GigeLoopback, EveryFrameLostToPacketLossIsDetectedCountedAndReported) {
+  if (RunInNetworkNamespace()) return;
+  SetUpLoopback(kCameras);
+  FakeNetworkCameras cameras(kCameras, 6);  // 6 lost packets per thousand
+  ASSERT_EQ(cameras.WaitForDiscovery(10), kCameras);
+  RecordOptions o;
+  o.out_dir = FreshDir("lossy");
+  o.rig = NetworkRig(kCameras);
+  o.profile = TriggeredProfile();
+  o.seconds = 3;
+  const RecordResult r = Record(o);
+  std::printf("%s\n", r.Summary().c_str());
+  for (const std::string& line : r.stats.Table()) std::printf("%s\n", line.c_str());
+  ASSERT_EQ(r.status, RecordStatus::kComplete) << r.message;
+  EXPECT_GT(r.stats.total_failed(), 0u) << "packet loss must make some frames fail";
+  std::uint64_t missing_packets = 0;
+  for (const CameraStats& c : r.stats.cameras) missing_packets += c.missing_packets;
+  EXPECT_GT(missing_packets, 0u);
+
+  // The recording agrees with the statistics: every failed frame is a flagged slot, every other
+  // slot holds a correct image, and each trigger has its frameset.
+  const Recording rec = Recording::Open(o.out_dir);
+  std::vector<int> failed(kCameras, 0), ok(kCameras, 0);
+  std::vector<std::uint8_t> raw;
+  for (int i = 0; i < rec.FramesetCount(); ++i) {
+    const RecordingFrameset& f = rec.Frameset(i);
+    EXPECT_EQ(f.seq, i);
+    for (int c = 0; c < kCameras; ++c) {
+      if (f.state[std::size_t(c)] == SlotState::kFilled) {
+        RecordedFrameInfo info;
+        ASSERT_TRUE(rec.ReadRaw(i, c, &raw, &info));
+        EXPECT_TRUE(IsRamp(raw, info.frame_id)) << "a damaged frame was recorded as complete";
+        ++ok[std::size_t(c)];
+      } else {
+        EXPECT_EQ(f.state[std::size_t(c)], SlotState::kFailed) << "lost packets fail a frame; they never lose it silently";
+        ++failed[std::size_t(c)];
+      }
+    }
+  }
+  for (int c = 0; c < kCameras; ++c) {
+    const CameraStats& s = r.stats.cameras[std::size_t(c)];
+    // A frame in flight when recording stopped may be counted but not recorded.
+    EXPECT_LE(std::uint64_t(failed[std::size_t(c)]), s.failed) << s.name;
+    EXPECT_LE(s.failed, std::uint64_t(failed[std::size_t(c)]) + 1) << s.name;
+    EXPECT_LE(std::uint64_t(ok[std::size_t(c)]), s.completed) << s.name;
+    EXPECT_LE(s.completed, std::uint64_t(ok[std::size_t(c)]) + 1) << s.name;
+  }
+  EXPECT_GE(rec.FramesetCount(), int(r.stats.framesets.triggers) - 1);
+
+  // The session has exactly the good frames; every failed one is a flagged gap.
+  SessionExportOptions eo;
+  eo.session_dir = o.out_dir + "_session";
+  const SessionExportResult ex = ExportSession(rec, eo);
+  const Session session = Session::Open(eo.session_dir);
+  const SessionCheck check = session.Check();
+  int total_failed = 0, total_ok = 0;
+  for (int c = 0; c < kCameras; ++c) {
+    total_failed += failed[std::size_t(c)];
+    total_ok += ok[std::size_t(c)];
+  }
+  EXPECT_EQ(check.frames_present, total_ok);
+  EXPECT_EQ(int(check.issues.size()), total_failed);
+  EXPECT_EQ(ex.frames_missing, total_failed);
+  EXPECT_EQ(int(ex.flagged.size()), [&] {
+    int n = 0;
+    for (int i = 0; i < rec.FramesetCount(); ++i) n += !rec.Frameset(i).Complete();
+    return n;
+  }());
+  fs::remove_all(o.out_dir);
+  fs::remove_all(eo.session_dir);
+}
+
+}  // namespace
+}  // namespace hullcap::capture
