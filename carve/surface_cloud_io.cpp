@@ -3,6 +3,7 @@
 
 #include "rigs/input_error.h"
 
+#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_cloud.h>
@@ -64,6 +65,8 @@ SurfaceCloud LoadSurfaceCloud(const std::string& path) {
   pcl::PointCloud<pcl::PointNormal> pc;
   int rc = -1;
   try {
+    // PCL warns about the camera element its own PLY writer adds; only real errors matter here.
+    pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
     rc = ext == ".ply" ? pcl::io::loadPLYFile(path, pc) : pcl::io::loadPCDFile(path, pc);
   } catch (const std::exception&) {
     rc = -1;

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <thread>
@@ -42,6 +43,9 @@ std::string EnsureDisplay() {
   for (int n = 90 + int(::getpid() % 100); n < 400; ++n) {
     if (LockFileExists(n)) continue;
     const std::string name = ":" + std::to_string(n);
+    // Unflushed output would be written twice: once by the child when it reopens stdout.
+    std::fflush(stdout);
+    std::fflush(stderr);
     const pid_t pid = ::fork();
     if (pid < 0) break;
     if (pid == 0) {

@@ -1,0 +1,308 @@
+#include "studio_app/app_demo.h"
+
+#include "capture/keying/key_session.h"
+#include "capture/recorder.h"
+#include "capture/recording_convert.h"
+#include "capture/recording_reader.h"
+#include "carve/session_carver.h"
+#include "rigs/atomic_file.h"
+#include "rigs/input_error.h"
+#include "rigs/ring_rig.h"
+#include "rigs/rig_io.h"
+#include "rigs/session.h"
+#include "sim/motion.h"
+#include "sim/simulate.h"
+#include "sim/studio_renderer.h"
+#include "skeleton/scan_session.h"
+#include "studio_app/app_progress.h"
+#include "studio_app/app_track_stage.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+namespace hullcap::app {
+namespace fs = std::filesystem;
+
+std::string DemoOptions::Check() const {
+  if (out_dir.empty()) return "out_dir must name a folder";
+  if (performance_frames < 10) return "performance_frames must be at least 10";
+  if (scan_frames < 1) return "scan_frames must be at least 1";
+  if (clean_plate_frames < 20) return "clean_plate_frames must be at least 20 (the clean-plate model needs them)";
+  if (!(height >= 1.5 && height <= 2.0)) return "height must be within 1.50 .. 2.00 m";
+  if (!(build >= 0 && build <= 1)) return "build must be within 0 .. 1";
+  return {};
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+void Stage(const std::string& title) { std::cout << "\n== " << title << "\n" << std::flush; }
+
+std::string Index6(int i) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%06d", i);
+  return b;
+}
+
+// Ground truth of the simulated take, renumbered to the recorded session's frames: session frame i
+// shows source frame (first_seq + i) % n (the fake cameras loop over the prepared frames).
+void RemapGroundTruth(const std::string& truth_session, const std::string& session, std::int64_t first_seq, int n) {
+  const fs::path from = fs::path(truth_session) / "ground_truth", to = fs::path(session) / "ground_truth";
+  if (!fs::exists(from)) return;
+  fs::create_directories(to);
+  auto src_of = [&](int i) { return int((first_seq + i) % n); };
+  std::map<int, std::vector<int>> sessions_of;  // source frame -> session frames
+  for (int i = 0; i < n; ++i) sessions_of[src_of(i)].push_back(i);
+  for (const auto& entry : fs::directory_iterator(from)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_directory()) {
+      // silhouettes/<camera>/<frame>.png, occupancy/<frame>.occ
+      for (const auto& f : fs::recursive_directory_iterator(entry.path())) {
+        if (!f.is_regular_file()) continue;
+        const std::string stem = f.path().stem().string();
+        if (stem.size() != 6 || stem.find_first_not_of("0123456789") != std::string::npos) continue;
+        const fs::path rel = fs::relative(f.path().parent_path(), from);
+        fs::create_directories(to / rel);
+        for (int i : sessions_of[std::stoi(stem)])
+          fs::copy_file(f.path(), to / rel / (Index6(i) + f.path().extension().string()),
+                        fs::copy_options::overwrite_existing);
+      }
+    } else if (entry.path().extension() == ".csv") {
+      // frame is the first column
+      std::ifstream in(entry.path());
+      std::ostringstream out;
+      std::string line;
+      std::getline(in, line);
+      out << line << "\n";
+      std::map<int, std::vector<std::string>> rows;
+      while (std::getline(in, line)) {
+        const auto comma = line.find(',');
+        if (comma == std::string::npos) continue;
+        rows[std::stoi(line.substr(0, comma))].push_back(line.substr(comma));
+      }
+      for (int i = 0; i < n; ++i)
+        for (const std::string& rest : rows[src_of(i)]) out << i << rest << "\n";
+      WriteFileAtomically((to / name).string(), out.str());
+    } else {
+      fs::copy_file(entry.path(), to / name, fs::copy_options::overwrite_existing);
+    }
+  }
+}
+
+struct Take {
+  std::string truth_dir;    // simulator output with ground truth
+  std::string session_dir;  // the studio's session (recorded through Aravis, or the renders)
+  int frames = 0;
+};
+
+// Records `n` framesets of `provider` through sixteen in-process Aravis fake cameras and converts
+// the recording to a session. Returns the first frameset's trigger sequence number.
+std::int64_t RecordThroughAravis(const Rig& rig, const capture::FrameProvider& provider, int n,
+                                 const std::string& recording_dir, const std::string& session_dir,
+                                 const std::string& kind) {
+  capture::RecordOptions ro;
+  ro.out_dir = recording_dir;
+  ro.rig = rig;
+  ro.profile.pixel_format = capture::PixelFormat::kRGB8;  // lossless: the session equals the renders
+  ro.profile.frame_rate = 30.0;
+  ro.simulated = true;
+  ro.simulation.provider = provider;
+  ro.simulation.prepared_frames = n;
+  ProgressBar prep("prepare");
+  ro.simulation.progress = [&](int d, int t) { prep.Update(d, t); };
+  ro.seconds = 0;
+  ro.max_framesets = n;
+  ro.kind = kind;
+  const capture::RecordResult r = capture::Record(ro);
+  prep.Finish();
+  std::cout << "  " << r.Summary() << "\n";
+  if (!r.ok()) throw InputError("recording '" + recording_dir + "' failed: " + r.message);
+  const capture::Recording rec = capture::Recording::Open(recording_dir);
+  capture::SessionExportOptions eo;
+  eo.session_dir = session_dir;
+  eo.kind = kind;
+  ProgressBar conv("convert");
+  eo.progress = [&](int d, int t) { conv.Update(d, t); };
+  const capture::SessionExportResult ex = capture::ExportSession(rec, eo);
+  conv.Finish();
+  std::cout << "  " << ex.Summary() << "\n";
+  return ex.first_seq;
+}
+
+void CopyCleanPlate(const std::string& clean_session, const std::string& session) {
+  const Session clean = Session::Open(clean_session);
+  for (int c = 0; c < clean.rig().CameraCount(); ++c) {
+    const fs::path dir = fs::path(session) / "clean_plate" / clean.rig().cameras[c].name;
+    fs::create_directories(dir);
+    for (int f = clean.first_frame(), k = 0; f < clean.end_frame(); ++f, ++k)
+      if (fs::exists(clean.FramePath(c, f)))
+        fs::copy_file(clean.FramePath(c, f), dir / (Index6(k) + "." + clean.info().image_format),
+                      fs::copy_options::overwrite_existing);
+  }
+}
+
+}  // namespace
+
+int RunDemo(const DemoOptions& o) {
+  if (const std::string err = o.Check(); !err.empty()) throw InputError("demo options: " + err);
+  const auto t0 = Clock::now();
+  const fs::path out = fs::absolute(o.out_dir);
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::cout << "hullcap demo: the simulated 16-camera studio, end to end, into " << out.string() << "\n";
+
+  RingRigOptions rig_options;
+  rig_options.width = 640;
+  rig_options.height = 480;
+  rig_options.name = "studio16_640x480";
+  const Rig rig = MakeRingRig(rig_options);
+  SaveRig(rig, (out / "rig.json").string());
+
+  sim::PerformerOptions performer;
+  performer.height = o.height;
+  performer.build = o.build;
+  performer.seed = o.seed;
+  const sim::Motion motion = sim::ParseMotion(o.motion);
+
+  // 1. The simulated takes (with ground truth).
+  Stage("1/8 simulate: performer, scan pose and " + o.motion + " rendered through the rig");
+  auto simulate = [&](const std::string& name, sim::Motion m, int frames, double truth_voxel) {
+    sim::SimulateOptions so;
+    so.out_dir = (out / "truth" / name).string();
+    so.rig = rig;
+    so.performer = performer;
+    so.motion = m;
+    so.frame_count = frames;
+    so.clean_plate_frames = 0;
+    so.seed = o.seed;
+    so.truth_voxel_size = truth_voxel;
+    ProgressBar bar(name);
+    const sim::SimulateResult r = sim::Simulate(so, [&](int d, int t) { bar.Update(d, t); });
+    bar.Finish();
+    std::printf("  %s: %d framesets in %.1f s -> %s\n", name.c_str(), r.frames_written, r.seconds, so.out_dir.c_str());
+    return so.out_dir;
+  };
+  const auto t_sim = Clock::now();
+  Take scan{simulate("scan", sim::Motion::kScanPose, o.scan_frames, 0.005), (out / "sessions" / "scan").string(),
+            o.scan_frames};
+  Take perf{simulate("performance", motion, o.performance_frames, 0.01), (out / "sessions" / "performance").string(),
+            o.performance_frames};
+  const double sim_seconds = Since(t_sim);
+
+  // 2. Recording through Aravis fake cameras: clean plate, scan, performance.
+  Stage(std::string("2/8 record: ") + (o.aravis ? "16 Aravis fake cameras, real acquisition code" : "renders used directly"));
+  const auto t_rec = Clock::now();
+  const sim::StudioRenderer studio(rig, sim::StudioOptions{});
+  const std::string clean_session = (out / "sessions" / "clean_plate").string();
+  if (o.aravis) {
+    std::cout << "  clean plate (" << o.clean_plate_frames << " framesets of the empty studio)\n";
+    RecordThroughAravis(
+        rig, [&](int camera, std::uint64_t seq, cv::Mat& img) { img = studio.RenderCleanPlate(camera, 7919 * (seq + 1)); },
+        o.clean_plate_frames, (out / "recordings" / "clean_plate").string(), clean_session, "clean_plate");
+    for (Take* take : {&scan, &perf}) {
+      const Session truth = Session::Open(take->truth_dir);
+      const int n = take->frames;
+      std::cout << "  " << fs::path(take->session_dir).filename().string() << " (" << n << " framesets)\n";
+      const std::int64_t first_seq = RecordThroughAravis(
+          rig,
+          [&truth, n](int camera, std::uint64_t seq, cv::Mat& img) {
+            img = truth.ReadFrame(camera, truth.first_frame() + int(seq % std::uint64_t(n)));
+          },
+          n, (out / "recordings" / fs::path(take->session_dir).filename()).string(), take->session_dir,
+          ToString(truth.info().kind));
+      RemapGroundTruth(take->truth_dir, take->session_dir, first_seq, n);
+    }
+  } else {
+    SessionInfo info;
+    info.kind = SessionKind::kCleanPlate;
+    info.frame_count = o.clean_plate_frames;
+    SessionWriter w(clean_session, info, rig);
+    for (int k = 0; k < o.clean_plate_frames; ++k)
+      for (int c = 0; c < rig.CameraCount(); ++c) w.WriteFrame(c, k, studio.RenderCleanPlate(c, 7919 * (k + 1)));
+    w.Finish();
+    for (Take* take : {&scan, &perf}) {
+      fs::create_directories(fs::path(take->session_dir).parent_path());
+      fs::copy(take->truth_dir, take->session_dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    }
+  }
+  CopyCleanPlate(clean_session, scan.session_dir);
+  CopyCleanPlate(clean_session, perf.session_dir);
+  const double rec_seconds = Since(t_rec);
+
+  // 3. Keying.
+  Stage("3/8 key: chroma key + clean-plate model, auto-tuned per camera");
+  const auto t_key = Clock::now();
+  std::map<std::string, keying::KeySessionResult> keyed;
+  for (const Take* take : {&scan, &perf}) {
+    const Session s = Session::Open(take->session_dir);
+    keying::KeySessionOptions ko;
+    ko.evaluate = true;
+    ProgressBar bar("key");
+    keying::KeySessionCallbacks cb;
+    cb.progress = [&](int d, int t) { bar.Update(d, t); };
+    int warnings = 0;
+    cb.warning = [&](const std::string& w) {
+      if (++warnings <= 5) std::cerr << "  warning: " << w << "\n";
+    };
+    const keying::KeySessionResult r = keying::KeySession(s, ko, cb);
+    bar.Finish();
+    std::cout << "  " << fs::path(take->session_dir).filename().string() << ": " << r.Summary() << "\n";
+    keyed[take->session_dir] = r;
+  }
+  const double key_seconds = Since(t_key);
+
+  // 4. Carving.
+  Stage("4/8 carve: octree visual hull (scan 5 mm, performance 1 cm)");
+  const auto t_carve = Clock::now();
+  std::map<std::string, SessionCarveResult> carved;
+  for (const Take* take : {&scan, &perf}) {
+    SessionCarveOptions co;
+    co.carve.voxel_size = take == &scan ? 0.005 : 0.01;
+    co.write_ply = true;  // meshes: the scan's goes into the template, the performance's into the report
+    ProgressBar bar("carve");
+    const SessionCarveResult r = CarveSession(take->session_dir, co, [&](int d, int t) { bar.Update(d, t); });
+    bar.Finish();
+    std::cout << "  " << fs::path(take->session_dir).filename().string() << ":\n" << r.Summary() << "\n";
+    carved[take->session_dir] = r;
+  }
+  const double carve_seconds = Since(t_carve);
+
+  // 5. Template from the scan.
+  Stage("5/8 scan: personal body template from the scan hull");
+  const auto t_scan = Clock::now();
+  ScanSessionOptions so;
+  const ScanSessionResult scan_result = BuildSessionTemplate(scan.session_dir, so);
+  std::cout << scan_result.Summary() << "\n";
+  if (!scan_result.ok()) {
+    std::cerr << "hullcap demo: the scan could not be used: " << scan_result.build.reason << "\n";
+    return 3;
+  }
+  const double scan_seconds = Since(t_scan);
+
+  // 6-8. Tracking, export and report, with the accuracy against the ground truth.
+  const TrackStageResult track = RunTrackStages(perf.session_dir, scan_result.template_path, o.report, "6/8");
+
+  Stage("Summary");
+  std::printf("  simulate %.1f s, record %.1f s, key %.1f s, carve %.1f s, scan %.1f s, track %.1f s, export+report %.1f s\n",
+              sim_seconds, rec_seconds, key_seconds, carve_seconds, scan_seconds, track.track_seconds,
+              track.export_seconds + track.report_seconds);
+  for (const auto& [dir, r] : keyed)
+    if (r.evaluated)
+      std::printf("  keying %-12s IoU %.4f  precision %.4f  recall %.4f (against the true silhouettes)\n",
+                  fs::path(dir).filename().string().c_str(), r.evaluation_total.total.iou(),
+                  r.evaluation_total.total.precision(), r.evaluation_total.total.recall());
+  std::printf("  template: %s\n", scan_result.template_path.c_str());
+  for (const std::string& line : track.summary_lines) std::printf("  %s\n", line.c_str());
+  std::printf("  total %.1f s. Everything is under %s\n", Since(t0), out.string().c_str());
+  return track.ok ? 0 : 4;
+}
+
+}  // namespace hullcap::app
