@@ -72,7 +72,7 @@ struct CaptureProfile {
   bool packet_socket = true;     // use the faster packet socket when permitted
   double frame_retention_ms = 0;  // how long an incomplete frame is waited for; 0 = Aravis default
   // Buffers and framesets.
-  int buffers_per_camera = 16;  // preallocated stream buffers per camera (no allocation per frame)
+  int buffers_per_camera = 32;  // preallocated stream buffers per camera (about 1 s at 30 fps of slack)
   Grouping grouping = Grouping::kAuto;
   TimestampClock clock = TimestampClock::kCamera;
   double group_window = 0.5;    // fraction of the frame period a frame may lie off its frameset's time

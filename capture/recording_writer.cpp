@@ -49,10 +49,6 @@ std::string RecordingWriterOptions::Check() const {
 }
 
 namespace {
-double NowSeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 std::string UtcNow() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -145,10 +141,36 @@ RecordingWriter::RecordingWriter(const std::string& dir, const Rig& rig, const s
   entry_.assign(IndexEntryBytes(int(cameras.size())), 0);
 
   WriteRecordingJson("recording");
-  last_sync_s_ = NowSeconds();
+  if (options_.fsync == FsyncPolicy::kInterval) syncer_ = std::thread([this] { SyncLoop(); });
+}
+
+void RecordingWriter::SyncLoop() {
+  std::unique_lock<std::mutex> lock(sync_mutex_);
+  for (;;) {
+    sync_cv_.wait_for(lock, std::chrono::duration<double>(options_.fsync_interval_s), [&] { return stop_sync_; });
+    if (stop_sync_) return;
+    lock.unlock();
+    // Data before index, so a synced entry rarely points at unsynced records (the reader's
+    // checksums catch the rest after a power cut).
+    for (int fd : fds_)
+      if (ops_->Fdatasync(fd) != 0 && errno != EINVAL) sync_error_ = errno;
+    if (ops_->Fdatasync(index_fd_) != 0 && errno != EINVAL) sync_error_ = errno;
+    lock.lock();
+  }
+}
+
+void RecordingWriter::StopSyncer() {
+  if (!syncer_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(sync_mutex_);
+    stop_sync_ = true;
+  }
+  sync_cv_.notify_all();
+  syncer_.join();
 }
 
 RecordingWriter::~RecordingWriter() {
+  StopSyncer();
   for (int fd : fds_) ::close(fd);
   if (index_fd_ >= 0) ::close(index_fd_);
   ::unlink(ReservePath(dir_).c_str());
@@ -226,6 +248,8 @@ WriteStatus RecordingWriter::Fail(WriteStatus s, const std::string& what, int er
 
 WriteStatus RecordingWriter::Write(const FramesetToWrite& f) {
   if (status_ != WriteStatus::kOk) return status_;
+  if (const int e = sync_error_.load(); e != 0)
+    return Fail(e == ENOSPC || e == EDQUOT ? WriteStatus::kDiskFull : WriteStatus::kIoError, "data to the disk (fdatasync)", e);
   if (f.frames.size() != cameras_.size()) throw std::logic_error("RecordingWriter::Write: one frame per camera expected");
   const auto n = cameras_.size();
   std::uint8_t* entry = entry_.data();
@@ -288,15 +312,7 @@ WriteStatus RecordingWriter::Write(const FramesetToWrite& f) {
   for (std::size_t c : written) ++records_[c];
   bytes_ += entry_.size();
   ++framesets_;
-  if (options_.fsync == FsyncPolicy::kEveryFrameset) {
-    ops_->Fdatasync(index_fd_);
-  } else if (options_.fsync == FsyncPolicy::kInterval) {
-    const double now = NowSeconds();
-    if (now - last_sync_s_ >= options_.fsync_interval_s) {
-      SyncAll();
-      last_sync_s_ = now;
-    }
-  }
+  if (options_.fsync == FsyncPolicy::kEveryFrameset) ops_->Fdatasync(index_fd_);
   return WriteStatus::kOk;
 }
 
@@ -309,6 +325,7 @@ void RecordingWriter::SyncAll() {
 void RecordingWriter::Finish(const std::string& stats_json, const std::string& stop_reason) {
   if (finished_) return;
   finished_ = true;
+  StopSyncer();
   if (options_.fsync != FsyncPolicy::kNone) SyncAll();
   for (int fd : fds_) ::close(fd);
   fds_.clear();

@@ -12,9 +12,13 @@
 #include <sys/types.h>
 #include <sys/uio.h>
 
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -35,7 +39,7 @@ class RecordingFileOps {
 
 enum class FsyncPolicy {
   kNone,          // the page cache only: survives a killed recorder, not a power cut
-  kInterval,      // fdatasync the camera files, then the index, every `fsync_interval_s`
+  kInterval,      // a background thread fdatasyncs the camera files, then the index, every `fsync_interval_s`
   kEveryFrameset  // fdatasync the records, then the index entry, for every frameset (slow)
 };
 const char* FsyncPolicyName(FsyncPolicy p);  // "none", "interval", "every_frameset"
@@ -102,6 +106,8 @@ class RecordingWriter {
   WriteStatus Fail(WriteStatus s, const std::string& what, int err);
   bool WriteAll(int fd, struct iovec* iov, int count, std::size_t total, int* err);
   void SyncAll();
+  void SyncLoop();
+  void StopSyncer();
   void WriteRecordingJson(const std::string& state);
 
   std::string dir_;
@@ -118,7 +124,13 @@ class RecordingWriter {
   std::vector<std::uint8_t> padding_;
   std::uint64_t framesets_ = 0;
   std::uint64_t bytes_ = 0;
-  double last_sync_s_ = 0;
+  // kInterval: syncing can take a second when much is dirty; a thread of its own does it, so
+  // the writer (and through it the cameras' buffers) never waits for the disk.
+  std::thread syncer_;
+  std::mutex sync_mutex_;
+  std::condition_variable sync_cv_;
+  bool stop_sync_ = false;
+  std::atomic<int> sync_error_{0};
   WriteStatus status_ = WriteStatus::kOk;
   std::string error_;
   bool finished_ = false;

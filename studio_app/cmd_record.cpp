@@ -341,6 +341,7 @@ void AddRecordCommand(CLI::App& app) {
   ts->add_option("--kind", ts_opts->kind, "Session kind (default: the recording's)");
   ts->add_option("--first", ts_opts->first_frameset, "First frameset to convert (index position)");
   ts->add_option("--count", ts_opts->frameset_count, "Framesets to convert (default: all)");
+  ts->add_flag("--quiet", a->quiet, "No progress display");
   ts->callback([=] { ToSession(*ts_rec, *ts_opts, *ts_demosaic, a->quiet); });
 
   auto* fsess = cmd->add_subcommand("from-session", "Convert a session into a raw recording");
@@ -351,6 +352,7 @@ void AddRecordCommand(CLI::App& app) {
   fsess->add_option("--out", fs_opts->recording_dir, "Recording folder to create")->required();
   fsess->add_option("--pixel-format", *fs_pf, "Sensor format to store (RGB8 keeps 8-bit sessions exactly)")
       ->capture_default_str();
+  fsess->add_flag("--quiet", a->quiet, "No progress display");
   fsess->callback([=] { FromSession(*fs_session, *fs_opts, *fs_pf, a->quiet); });
 
   auto* chk = cmd->add_subcommand("check", "Verify every frame of a recording against its checksums");

@@ -1,7 +1,8 @@
 // Recorder throughput with 16 cameras at 640x480 (docs/capture.md "Figures").
 //   BM_WriteFramesets/<format>/<fsync>: the raw writer alone, from memory to disk: MB/s and framesets/s
-//   BM_RecordSimulatedStudio: 16 in-process Aravis fake cameras at 30 fps through the whole
-//     acquisition path (streams, assembly, writer) for 5 s: achieved framesets/s, drops, CPU.
+//   BM_RecordSimulatedStudio/<seconds>: 16 in-process Aravis fake cameras at 30 fps through the
+//     whole acquisition path (streams, assembly, writer, fsync every 2 s) for 5 s and for 30 s
+//     (4.4 GB, beyond what the page cache absorbs quickly): framesets/s, drops, CPU cores.
 //   BM_Crc32c, BM_RawToBgr: the per-frame costs on the hot and the conversion path.
 // Recordings go to $HULLCAP_BENCH_DIR (default: the system temp folder) and are deleted.
 #include "capture/crc32c.h"
@@ -100,7 +101,7 @@ void BM_RecordSimulatedStudio(benchmark::State& state) {
     o.simulation.provider = [](int camera, std::uint64_t seq, cv::Mat& out) {
       out = cv::Mat(480, 640, CV_8UC3, cv::Scalar(double(seq * 7 % 255), double(camera * 13), 90));
     };
-    o.seconds = 5;
+    o.seconds = double(state.range(0));
     o.writer.fsync = FsyncPolicy::kInterval;
     const double cpu0 = CpuSeconds();
     const RecordResult r = Record(o);
@@ -118,7 +119,7 @@ void BM_RecordSimulatedStudio(benchmark::State& state) {
     state.counters["cpu_cores"] = cpu / r.seconds;  // includes preparing the frames
   }
 }
-BENCHMARK(BM_RecordSimulatedStudio)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_RecordSimulatedStudio)->Arg(5)->Arg(30)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 void BM_Crc32c(benchmark::State& state) {
   std::vector<std::uint8_t> buf(640 * 480);
