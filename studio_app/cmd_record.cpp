@@ -10,6 +10,9 @@
 #include "studio_app/commands.h"
 
 #include "capture/capture_profile.h"
+#include "capture/keying/clean_plate_stats.h"
+#include "capture/keying/key_frame.h"
+#include "capture/keying/keyer_model.h"
 #include "capture/recorder.h"
 #include "capture/recording_convert.h"
 #include "capture/recording_reader.h"
@@ -25,8 +28,10 @@
 #include "studio_app/app_progress.h"
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -63,6 +68,8 @@ struct RecordArgs {
   std::string priority = "realtime";
   std::string session;  // convert to this session afterwards
   std::string kind = "performance";
+  std::string live_key;     // folder for the live silhouettes
+  std::string clean_plate;  // session whose clean plates the live keyer uses
   bool quiet = false;
 };
 
@@ -112,6 +119,57 @@ capture::SimulatedStudioOptions RenderedStudio(const Rig& rig, const RecordArgs&
     out = s->views[std::size_t(camera)].image;
   };
   return studio;
+}
+
+// The keyer on the live hook: silhouettes of the latest frameset the keyer could take (the
+// recording never waits for it), written once a second as <dir>/<camera>.png with <dir>/live.json.
+struct LiveKeyer {
+  std::vector<keying::KeyerModel> models;
+  std::string dir;
+  std::atomic<long long> keyed{0};
+  std::chrono::steady_clock::time_point last_write{};
+};
+
+std::shared_ptr<LiveKeyer> MakeLiveKeyer(const Rig& rig, const std::string& plate_session, const std::string& dir) {
+  auto k = std::make_shared<LiveKeyer>();
+  k->dir = dir;
+  const Session plates = Session::Open(plate_session);
+  for (const Camera& c : rig.cameras) {
+    const int pc = plates.rig().FindCamera(c.name);
+    std::vector<cv::Mat> images;
+    for (int i = 0; pc >= 0 && i < plates.CleanPlateCount(pc); ++i) {
+      cv::Mat m = plates.ReadCleanPlate(pc, i);
+      if (!m.empty()) images.push_back(m);
+    }
+    const keying::CleanPlateStats stats = keying::ComputeCleanPlateStats(c.name, c.width, c.height, images);
+    k->models.push_back(keying::KeyerModel::Build(c.name, c.width, c.height, stats, keying::KeyerOptions{}));
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError("cannot create the live silhouette folder '" + dir + "': " + ec.message());
+  return k;
+}
+
+void KeyLive(LiveKeyer& k, const capture::LiveFrameset& f) {
+  const std::vector<keying::KeyResult> r = keying::KeyFrameset(k.models, f.images, int(f.seq));
+  ++k.keyed;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - k.last_write < std::chrono::seconds(1)) return;
+  k.last_write = now;
+  ojson live;
+  live["seq"] = f.seq;
+  ojson cams = ojson::array();
+  for (std::size_t c = 0; c < r.size(); ++c) {
+    cams.push_back({{"camera", f.cameras[c]},
+                    {"foreground_fraction", r[c].foreground_fraction},
+                    {"flags", keying::FlagNames(r[c].flags)}});
+    if (r[c].mask.empty()) continue;
+    std::vector<uchar> png;
+    cv::imencode(".png", r[c].mask, png, {cv::IMWRITE_PNG_COMPRESSION, 1});
+    WriteFileAtomically((fs::path(k.dir) / (f.cameras[c] + ".png")).string(), png.data(), png.size());
+  }
+  live["cameras"] = cams;
+  WriteFileAtomically((fs::path(k.dir) / "live.json").string(), live.dump(2) + "\n");
 }
 
 void WriteOptions(const std::string& dir, const ojson& options) {
@@ -186,6 +244,14 @@ void Record(const RecordArgs& a) {
     if (a.rig.empty()) throw InputError("record: give --rig (the studio's cameras) or --simulated");
     o.rig = LoadRig(a.rig);
   }
+  std::shared_ptr<LiveKeyer> keyer;
+  if (!a.live_key.empty()) {
+    const std::string plates = !a.clean_plate.empty() ? a.clean_plate : a.play;
+    if (plates.empty())
+      throw InputError("--live-key needs clean plates: give --clean-plate SESSION (or --play a session that has them)");
+    keyer = MakeLiveKeyer(o.rig, plates, a.live_key);
+    o.live_hook = [keyer](const capture::LiveFrameset& f) { KeyLive(*keyer, f); };
+  }
   if (!a.quiet)
     o.progress = [](const capture::CaptureStats& s) { std::fprintf(stderr, "%s\n", s.LiveLine().c_str()); };
   g_stop = false;
@@ -210,6 +276,9 @@ void Record(const RecordArgs& a) {
     if (!f.note.empty()) std::printf("note: %s\n", f.Describe().c_str());
   for (const std::string& line : r.stats.Table()) std::printf("%s\n", line.c_str());
   std::printf("%s\n", r.Summary().c_str());
+  if (keyer)
+    std::printf("live keying: %llu framesets keyed, %llu skipped while the keyer was busy; silhouettes in %s\n",
+                (unsigned long long)r.live_framesets, (unsigned long long)r.live_skipped, a.live_key.c_str());
 
   ojson opts;
   opts["command"] = "record";
@@ -230,6 +299,8 @@ void Record(const RecordArgs& a) {
   opts["pixel_format"] = capture::PixelFormatName(o.profile.pixel_format);
   opts["fsync"] = a.fsync;
   opts["priority"] = a.priority;
+  opts["live_key"] = a.live_key;
+  opts["clean_plate"] = a.clean_plate;
   opts["status"] = capture::RecordStatusName(r.status);
   try {
     WriteOptions(a.out, opts);
@@ -327,6 +398,8 @@ void AddRecordCommand(CLI::App& app) {
   cmd->add_option("--priority", a->priority, "Stream thread priority: realtime, high or normal")->capture_default_str();
   cmd->add_option("--session", a->session, "Convert the recording to this session folder afterwards");
   cmd->add_option("--kind", a->kind, "Session kind on conversion: performance, scan, clean_plate")->capture_default_str();
+  cmd->add_option("--live-key", a->live_key, "Key the latest frameset live; silhouettes into this folder");
+  cmd->add_option("--clean-plate", a->clean_plate, "Session with clean plates for --live-key (default: --play's)");
   cmd->add_flag("--quiet", a->quiet, "No live statistics");
   cmd->require_subcommand(0, 1);
 
