@@ -193,6 +193,31 @@ TEST(SimulatedStudio, ReportsFallbackFeaturesAndNamesRefusedOnes) {
     EXPECT_EQ(by_feature["PixelFormat"].applied, "Mono8");
     EXPECT_NEAR(array.frame_rate(), 30.0, 0.01);
   }
+  // A hardware line trigger (the studio's sync generator).
+  {
+    CameraArrayOptions line = ao;
+    line.profile.trigger = TriggerMode::kLine;
+    line.profile.trigger_source = "Line0";
+    line.profile.trigger_activation = "";
+    CameraArray array(line);
+    std::map<std::string, std::string> applied;
+    for (const FeatureReport& f : array.configuration())
+      if (f.camera == rig.cameras[0].name) applied[f.feature] = f.applied;
+    EXPECT_EQ(applied["TriggerMode"], "On");
+    EXPECT_EQ(applied["TriggerSource"], "Line0");
+    // A line trigger gives no trigger numbers, so real cameras group by timestamp; the simulated
+    // studio's fake cameras free-run on their exposure grid whatever the trigger says.
+    EXPECT_EQ(line.profile.EffectiveGrouping(false), Grouping::kTimestamp);
+    EXPECT_TRUE(array.grouped_by_trigger());
+    line.profile.trigger_source = "Line7";
+    try {
+      CameraArray bad(line);
+      ADD_FAILURE() << "an absent trigger line must be refused";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("feature TriggerSource: value 'Line7' is not offered"), std::string::npos)
+          << e.what();
+    }
+  }
   // A feature the camera lacks and a value it refuses are named with the camera.
   ao.profile.features = {{"Gain", "3"}, {"AcquisitionFrameRate", "5000"}};
   try {
