@@ -539,6 +539,10 @@ void CameraArray::Impl::HandleBuffer(Cam& cam, ArvBuffer* b, std::vector<Assembl
   m.camera_ts = arv_buffer_get_timestamp(b);
   m.system_ts = arv_buffer_get_system_timestamp(b);
   m.frame_id = arv_buffer_get_frame_id(b);
+  // A failed GigE frame whose leader packet was lost keeps the system timestamp of the buffer's
+  // previous use (or 0); the time it was popped is then the best arrival time there is.
+  const std::uint64_t popped_ns = HostRealtimeNs();
+  if (!ok || m.system_ts == 0 || m.system_ts > popped_ns) m.system_ts = popped_ns;
   {
     std::lock_guard<std::mutex> lock(stats_mutex);
     if (ok) {
