@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -363,12 +364,16 @@ TEST(Recording, AFullTmpfsStopsTheWriterCleanly) {
   EXPECT_GT(written, 3u);
   EXPECT_LT(written, 1000u);
   EXPECT_NE(error.find("No space left on device"), std::string::npos) << error;
-  const Recording r = Recording::Open(dir);
-  EXPECT_EQ(r.state(), "disk full");
-  EXPECT_NE(r.StatsJson().find("disk full"), std::string::npos);
-  ExpectMatches(r, cams, w, int(written));
-  EXPECT_TRUE(r.Check().ok());
-  ::umount(mnt.c_str());
+  {
+    const Recording r = Recording::Open(dir);
+    EXPECT_EQ(r.state(), "disk full");
+    EXPECT_NE(r.StatsJson().find("disk full"), std::string::npos);
+    ExpectMatches(r, cams, w, int(written));
+    EXPECT_TRUE(r.Check().ok());
+  }  // files closed: the tmpfs can go
+  EXPECT_EQ(::umount(mnt.c_str()), 0) << std::strerror(errno);
+  std::error_code ec;
+  fs::remove_all(mnt, ec);
 }
 
 }  // namespace

@@ -300,12 +300,16 @@ TEST(SimulatedStudio, AFullDiskStopsTheRecorderCleanly) {
   EXPECT_NE(r.message.find("intact"), std::string::npos) << r.message;
   EXPECT_GT(r.framesets_written, 5u);
   EXPECT_LT(r.framesets_written, 100u);
-  const Recording rec = Recording::Open(o.out_dir);
-  EXPECT_EQ(rec.state(), "disk full");
-  EXPECT_EQ(rec.FramesetCount(), int(r.framesets_written));
-  EXPECT_TRUE(rec.Check().ok());
-  EXPECT_NE(rec.StatsJson().find("\"status\": \"disk full\""), std::string::npos);
-  ::umount(mnt.c_str());
+  {
+    const Recording rec = Recording::Open(o.out_dir);
+    EXPECT_EQ(rec.state(), "disk full");
+    EXPECT_EQ(rec.FramesetCount(), int(r.framesets_written));
+    EXPECT_TRUE(rec.Check().ok());
+    EXPECT_NE(rec.StatsJson().find("\"status\": \"disk full\""), std::string::npos);
+  }  // files closed: the tmpfs can go
+  EXPECT_EQ(::umount(mnt.c_str()), 0) << std::strerror(errno);
+  std::error_code ec;
+  fs::remove_all(mnt, ec);
 }
 
 }  // namespace
