@@ -14,24 +14,24 @@ hullcap_add_test(capture_recording_test
 
 hullcap_add_test(capture_studio_test
   SOURCES simulated_studio_test.cpp namespace_runner.cpp
-  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture)
+  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture RESOURCE_LOCK camera_streaming)
 target_compile_definitions(capture_studio_test PRIVATE HULLCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 hullcap_add_test(capture_gige_test
   SOURCES gige_loopback_test.cpp namespace_runner.cpp
-  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture)
+  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture RESOURCE_LOCK camera_streaming)
 
 add_executable(capture_test_recorder test_recorder.cpp)
 target_link_libraries(capture_test_recorder PRIVATE ${HULLCAP_CAPTURE_TEST_DEPS})
 hullcap_add_test(capture_kill_test
   SOURCES recorder_kill_test.cpp
-  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture)
+  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture RESOURCE_LOCK camera_streaming)
 target_compile_definitions(capture_kill_test PRIVATE HULLCAP_TEST_RECORDER="$<TARGET_FILE:capture_test_recorder>")
 add_dependencies(capture_kill_test capture_test_recorder)
 
 if(TARGET hullcap_sim)
   hullcap_add_test(capture_sim_test
     SOURCES sim_studio_test.cpp
-    DEPS ${HULLCAP_CAPTURE_TEST_DEPS} hullcap_sim TIMEOUT 120 LABELS capture)
+    DEPS ${HULLCAP_CAPTURE_TEST_DEPS} hullcap_sim TIMEOUT 120 LABELS capture RESOURCE_LOCK camera_streaming)
   target_compile_definitions(capture_sim_test PRIVATE HULLCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -40,6 +40,7 @@ TEST(SimulatedPerformer, RecordedSessionEqualsTheSimulatedOne) {
   o.out_dir = (base / "rec").string();
   o.rig = play.session->rig();
   o.profile.pixel_format = PixelFormat::kRGB8;
+  o.profile.frame_rate = 10;  // pixels, not rate, are compared: leave the fake cameras headroom
   o.simulated = true;
   o.simulation = play.studio;
   o.frame_offset = play.first_frame;

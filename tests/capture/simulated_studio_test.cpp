@@ -132,6 +132,9 @@ TEST(SimulatedStudio, Rgb8SessionEqualsTheSourceFramesExactly) {
   o.out_dir = FreshDir("rgb");
   o.rig = rig;
   o.profile.pixel_format = PixelFormat::kRGB8;
+  // Exactness, not rate, is tested here: a slow rate leaves the free-running fake cameras headroom
+  // on a loaded machine, so no frame time is missed.
+  o.profile.frame_rate = 10;
   o.simulated = true;
   o.simulation = SyntheticStudio(rig);
   o.max_framesets = 12;
