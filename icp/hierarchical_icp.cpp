@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 namespace hullcap {
 
@@ -89,9 +88,9 @@ void Evaluate(const FrameContext& ctx, FrameFit* fit) {
   fit->data_explained = sparse ? double(explained) / sparse : 0.0;
 }
 
-// Motion rotations to try for joint j, as a coarse grid over what its DOFs allow: a hinge swept
-// over its range; a ball joint's bone pointed along a Fibonacci sphere of directions (no twist),
-// kept when the Euler angles are within the limits (5 degrees margin).
+// Motion rotations to try for joint j, as a coarse grid over what its DOFs allow: the bone pointed
+// along a Fibonacci sphere of directions (no twist), kept when the Euler angles are within the limits
+// (5 degrees margin); a hinge also swept over its range, and all directions kept.
 std::vector<Eigen::Matrix3d> CoarseRotations(const KinematicModel& km, int j, int directions) {
   std::vector<Eigen::Matrix3d> out;
   const double margin = 5 * kPi / 180;
@@ -102,12 +101,14 @@ std::vector<Eigen::Matrix3d> CoarseRotations(const KinematicModel& km, int j, in
     // The DOF set must reach R itself (a two-axis joint may not).
     return RotationAngleBetween(RotationFromAngles(km.axes(j), a), R) < margin;
   };
-  if (km.DofCount(j) == 1) {
+  // A hinge's child is fitted with three DOF too (the surplus goes to the parent afterwards), and the
+  // parent's twist may be off, so besides the hinge sweep every direction is a candidate.
+  const bool hinge = km.DofCount(j) == 1;
+  if (hinge) {
     const JointLimit& l = km.joint(j).limits[0];
     const int h = AxisIndex(km.axes(j)[0]);
     const double step = 15 * kPi / 180;
     for (double a = l.min; a <= l.max + 1e-9; a += step) out.push_back(AxisRotation(h, a));
-    return out;
   }
   const double golden = kPi * (3.0 - std::sqrt(5.0));
   for (int k = 0; k < directions; ++k) {
@@ -115,7 +116,7 @@ std::vector<Eigen::Matrix3d> CoarseRotations(const KinematicModel& km, int j, in
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
     const Eigen::Vector3d u(r * std::cos(golden * k), r * std::sin(golden * k), z);
     const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u).toRotationMatrix();
-    if (within(R)) out.push_back(R);
+    if (hinge || within(R)) out.push_back(R);
   }
   return out;
 }
@@ -512,7 +513,43 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
     }
     SetStatus(options, km, &best);
   }
-  best.root_candidates = int(starts.size());
+  int extra_starts = 0;
+  if (options.recover && best.status != FitStatus::kOk) {
+    // Still poor: the pelvis may be far from where a standing template puts it (a deep squat lowers
+    // it, pushes it back and tips it forward). Try the best orientations again from lower, further
+    // back and pitched-forward starts, ranked like the others; the best few get the whole hierarchy.
+    std::vector<Hypothesis> wide;
+    int bases = 0;
+    for (std::size_t i = 0; i < distinct.size() && bases < 3; ++i, ++bases) {
+      const Hypothesis& b = distinct[i];
+      const Eigen::Matrix3d R = b.world_from_root.linear();
+      Eigen::Vector3d back = -R.col(0);
+      back -= back.dot(model.up()) * model.up();
+      if (back.norm() > 1e-6) back.normalize();
+      for (double down : {0.15, 0.3})
+        for (double behind : {0.0, 0.12})
+          for (double pitch_deg : {35.0, 70.0}) {
+            Hypothesis h = b;
+            h.world_from_root.linear() = R * AxisRotation(1, pitch_deg * kPi / 180);
+            h.world_from_root.translation() = b.world_from_root.translation() - down * model.up() + behind * back;
+            wide.push_back(fit_root(h, ranking));
+          }
+    }
+    extra_starts = int(wide.size());
+    std::stable_sort(wide.begin(), wide.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+    const std::size_t first_wide = distinct.size();
+    for (std::size_t i = 0; i < wide.size() && i < 3; ++i) distinct.push_back(wide[i]);
+    for (std::size_t i = first_wide; i < distinct.size(); ++i) {
+      FrameFit f;
+      solve(int(i), true, &f);
+      if (Score(f) > Score(best)) {
+        best = std::move(f);
+        best.recovered = true;
+      }
+    }
+    SetStatus(options, km, &best);
+  }
+  best.root_candidates = int(starts.size()) + extra_starts;
   best.hypotheses = solved;
   best.seconds = seconds();
   return best;

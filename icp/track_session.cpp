@@ -1,0 +1,257 @@
+#include "icp/track_session.h"
+
+#include "carve/hull_surface.h"
+#include "carve/surface_cloud_io.h"
+#include "rigs/atomic_file.h"
+#include "rigs/input_error.h"
+#include "rigs/occupancy_io.h"
+#include "rigs/session.h"
+#include "skeleton/template_io.h"
+
+#include <nlohmann/json.hpp>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+
+namespace hullcap {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Index6(int i) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%06d", i);
+  return b;
+}
+
+std::string HullDir(const std::string& session_dir, const TrackOptions& o) {
+  return o.hull_dir.empty() ? (fs::path(session_dir) / "hulls").string() : o.hull_dir;
+}
+std::string OutDir(const std::string& session_dir, const TrackOptions& o) {
+  return o.out_dir.empty() ? (fs::path(session_dir) / "tracking").string() : o.out_dir;
+}
+
+std::string Relative(const std::string& path, const std::string& base) {
+  std::error_code ec;
+  const fs::path rel = fs::relative(path, base, ec);
+  if (ec || rel.empty() || rel.string().rfind("..", 0) == 0) return path;
+  return rel.string();
+}
+
+nlohmann::json ScheduleJson(const IcpSchedule& s) {
+  return {{"start_distance", s.start_distance}, {"end_distance", s.end_distance}, {"shrink", s.shrink},
+          {"normal_min_dot", s.normal_min_dot}, {"trim_fraction", s.trim_fraction},
+          {"model_to_data", s.model_to_data},   {"data_to_model", s.data_to_model},
+          {"max_iterations", s.max_iterations}, {"max_samples", s.max_samples},
+          {"max_data_points", s.max_data_points}, {"converged_angle", s.converged_angle},
+          {"converged_shift", s.converged_shift}, {"point_to_point_weight", s.point_to_point_weight},
+          {"damping", s.damping}};
+}
+
+}  // namespace
+
+std::string TrackOptions::Check() const {
+  const std::string f = fit.Check();
+  if (!f.empty()) return "fit: " + f;
+  const std::string m = model.Check();
+  if (!m.empty()) return "model: " + m;
+  if (frame_count < -1 || frame_count == 0) return "'frame_count' must be positive or -1 (all).";
+  return "";
+}
+
+std::string TrackOptionsToJson(const TrackOptions& o) {
+  const FrameFitOptions& f = o.fit;
+  nlohmann::json j;
+  j["format"] = "hullcap-track-options/1";
+  j["from_previous"] = o.from_previous;
+  j["first_frame"] = o.first_frame;
+  j["frame_count"] = o.frame_count;
+  j["hull_dir"] = o.hull_dir;
+  j["out_dir"] = o.out_dir;
+  j["model"] = {{"sample_spacing", o.model.sample_spacing}, {"min_samples", o.model.min_samples}};
+  j["fit"] = {{"root", ScheduleJson(f.root)},
+              {"segment", ScheduleJson(f.segment)},
+              {"root_yaw_candidates", f.root_yaw_candidates},
+              {"root_ranking_iterations", f.root_ranking_iterations},
+              {"root_hypotheses", f.root_hypotheses},
+              {"data_spacing", f.data_spacing},
+              {"claim_distance", f.claim_distance},
+              {"claim_normal_dot", f.claim_normal_dot},
+              {"coarse_starts", f.coarse_starts},
+              {"coarse_accept_ratio", f.coarse_accept_ratio},
+              {"coarse_directions", f.coarse_directions},
+              {"coarse_gate", f.coarse_gate},
+              {"segment_retry_ratio", f.segment_retry_ratio},
+              {"poor_inlier_ratio", f.poor_inlier_ratio},
+              {"failed_inlier_ratio", f.failed_inlier_ratio},
+              {"segment_poor_ratio", f.segment_poor_ratio},
+              {"inlier_distance", f.inlier_distance},
+              {"min_data_points", f.min_data_points},
+              {"recover", f.recover},
+              {"refine",
+               {{"iterations", f.refine.iterations}, {"gate", f.refine.gate},
+                {"label_distance", f.refine.label_distance}, {"normal_min_dot", f.refine.normal_min_dot},
+                {"trim_fraction", f.refine.trim_fraction}, {"robust_scale", f.refine.robust_scale},
+                {"point_to_point_weight", f.refine.point_to_point_weight}, {"damping", f.refine.damping},
+                {"max_samples", f.refine.max_samples}, {"max_data_points", f.refine.max_data_points},
+                {"converged_angle", f.refine.converged_angle}, {"converged_shift", f.refine.converged_shift}}},
+              {"dof", {{"direction_weight", f.dof.direction_weight}, {"enforce_limits", f.dof.enforce_limits}}}};
+  return j.dump(1) + "\n";
+}
+
+bool LoadHullSurface(const std::string& hull_dir, int frame, std::vector<Eigen::Vector3f>* points,
+                     std::vector<Eigen::Vector3f>* normals, std::string* file, std::string* why) {
+  const std::string ply = (fs::path(hull_dir) / (Index6(frame) + "_surface.ply")).string();
+  const std::string occ = (fs::path(hull_dir) / (Index6(frame) + ".occ")).string();
+  std::string problems;
+  if (fs::exists(ply)) {
+    try {
+      SurfaceCloud c = LoadSurfaceCloud(ply);
+      *points = std::move(c.points);
+      *normals = std::move(c.normals);
+      *file = ply;
+      return true;
+    } catch (const InputError& e) {
+      problems = e.what();
+    }
+  }
+  if (fs::exists(occ)) {
+    try {
+      SurfaceCloud c = ExtractSurface(LoadOccupancy(occ));
+      *points = std::move(c.points);
+      *normals = std::move(c.normals);
+      *file = occ;
+      return true;
+    } catch (const InputError& e) {
+      problems += (problems.empty() ? "" : "; ") + std::string(e.what());
+    }
+  }
+  *why = problems.empty() ? "frame " + std::to_string(frame) + " has no hull (neither " + ply + " nor " + occ + ")"
+                          : "frame " + std::to_string(frame) + ": " + problems;
+  return false;
+}
+
+TrackedFrame TrackFrame(const IcpModel& model, const std::string& session_dir, int frame, const TrackOptions& options,
+                        const BodyPose* start) {
+  TrackedFrame t;
+  t.frame = frame;
+  std::vector<Eigen::Vector3f> points, normals;
+  std::string file, why;
+  const KinematicModel& km = model.kinematics();
+  if (LoadHullSurface(HullDir(session_dir, options), frame, &points, &normals, &file, &why)) {
+    t.hull = Relative(file, session_dir);
+    t.fit = FitFrame(model, points, normals, options.fit, start);
+  } else {
+    t.fit.status = FitStatus::kFailed;
+    t.fit.reason = why;
+    t.fit.pose = NeutralPose(km);
+    t.fit.segments.resize(km.JointCount());
+  }
+  const std::string out = OutDir(session_dir, options);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  SaveTrackedFrame(km, t, (fs::path(out) / (Index6(frame) + ".json")).string());
+  return t;
+}
+
+std::string TrackSessionResult::Summary() const {
+  std::ostringstream s;
+  const int n = int(frames.size());
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%d frames: %d ok, %d poor, %d failed (%d without a hull); %.1f ms per frame", n, ok,
+                poor, failed, missing_hulls, n ? 1000 * seconds / n : 0.0);
+  s << buf << "\n";
+  double inl = 0, res = 0;
+  int fitted = 0;
+  for (const TrackedFrame& t : frames)
+    if (t.fit.status != FitStatus::kFailed) {
+      inl += t.fit.inlier_ratio;
+      res += t.fit.residual_rms;
+      ++fitted;
+    }
+  if (fitted) {
+    std::snprintf(buf, sizeof buf, "mean inlier ratio %.1f%%, mean residual %.1f mm", 100 * inl / fitted,
+                  1000 * res / fitted);
+    s << buf << "\n";
+  }
+  int shown = 0;
+  for (const TrackedFrame& t : frames) {
+    if (t.fit.status == FitStatus::kOk) continue;
+    if (shown++ == 8) {
+      s << "(more flagged frames in tracking.json)\n";
+      break;
+    }
+    s << "frame " << t.frame << " " << ToString(t.fit.status) << ": " << t.fit.reason << "\n";
+  }
+  s << "written to " << out_dir;
+  return s.str();
+}
+
+TrackSessionResult TrackSession(const std::string& session_dir, const std::string& template_path,
+                                const TrackOptions& options, const std::function<void(int, int)>& progress) {
+  const std::string problem = options.Check();
+  if (!problem.empty()) throw InputError("track options: " + problem);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Session session = Session::Open(session_dir);
+  const BodyTemplate body = LoadTemplate(template_path);
+  const IcpModel model = IcpModel::Prepare(body, options.model);
+  const int first = options.first_frame < 0 ? session.first_frame() : options.first_frame;
+  const int end = options.frame_count < 0 ? session.end_frame() : std::min(session.end_frame(), first + options.frame_count);
+  if (first < session.first_frame() || first >= session.end_frame())
+    throw InputError("track: first frame " + std::to_string(first) + " is outside the session's frames " +
+                     std::to_string(session.first_frame()) + ".." + std::to_string(session.end_frame() - 1) + ".");
+  const int n = end - first;
+  TrackSessionResult result;
+  result.out_dir = OutDir(session_dir, options);
+  std::error_code ec;
+  fs::create_directories(result.out_dir, ec);
+  if (ec) throw InputError("track: cannot create " + result.out_dir + " (" + ec.message() + ").");
+  WriteFileAtomically((fs::path(result.out_dir) / "track_options.json").string(), TrackOptionsToJson(options));
+  result.frames.resize(n);
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  auto report = [&] {
+    const int d = ++done;
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(d, n);
+    }
+  };
+  if (options.from_previous) {
+    for (int i = 0; i < n; ++i) {
+      const TrackedFrame* prev = i > 0 ? &result.frames[i - 1] : nullptr;
+      const BodyPose* start = prev && prev->fit.status == FitStatus::kOk ? &prev->fit.pose : nullptr;
+      result.frames[i] = TrackFrame(model, session_dir, first + i, options, start);
+      report();
+    }
+  } else {
+    tbb::parallel_for(0, n, [&](int i) {
+      result.frames[i] = TrackFrame(model, session_dir, first + i, options);
+      report();
+    });
+  }
+  for (const TrackedFrame& t : result.frames) {
+    result.ok += t.fit.status == FitStatus::kOk;
+    result.poor += t.fit.status == FitStatus::kPoor;
+    result.failed += t.fit.status == FitStatus::kFailed;
+    result.missing_hulls += t.hull.empty();
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  TrackingRunInfo info;
+  info.session = session_dir;
+  info.template_path = template_path;
+  info.provenance = body.provenance;
+  info.fps = session.info().fps;
+  info.options_json = TrackOptionsToJson(options);
+  info.seconds = result.seconds;
+  WriteTrackingSummary(model.kinematics(), result.frames, info, result.out_dir);
+  return result;
+}
+
+}  // namespace hullcap

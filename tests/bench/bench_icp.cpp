@@ -1,0 +1,142 @@
+// Speed of the hierarchical ICP per frame on hulls carved at 1 cm from the simulated studio's 16 true
+// silhouettes (640 x 480), with the ground-truth template of the scan pose (docs/icp.md, "Speed").
+//
+//   build/tests/bench/bench_icp --benchmark_counters_tabular=true
+//
+// BM_FitFrame: one frame at a time on one thread (latency). BM_FitFramesParallel/2: frames spread over
+// 2 threads, as `hullcap track` runs them; ms_per_frame is wall time / frames (throughput).
+#include "carve/carve_frameset.h"
+#include "icp/hierarchical_icp.h"
+#include "icp/icp_model.h"
+#include "icp/pcl_baseline.h"
+#include "rigs/ring_rig.h"
+#include "sim/studio_renderer.h"
+#include "tests/bench/icp_bench_support.h"
+
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <memory>
+
+using namespace hullcap;
+
+namespace {
+
+struct Scene {
+  std::unique_ptr<IcpModel> model;
+  std::vector<std::vector<Eigen::Vector3f>> points, normals;
+  double mean_points = 0;
+};
+
+SurfaceCloud CarveFromTruth(const Rig& rig, const sim::StudioRenderer& renderer, const sim::Performer& performer,
+                            const sim::SimPose& pose, double voxel) {
+  const std::vector<sim::RenderedView> views = renderer.RenderFrameset(performer, pose, 1);
+  std::vector<cv::Mat> masks;
+  for (const sim::RenderedView& v : views) masks.push_back(v.true_mask);
+  CarveOptions o;
+  o.voxel_size = voxel;
+  o.mesh = false;
+  return CarveFrameset(rig, masks, o).surface;
+}
+
+const Scene& GetScene() {
+  static const Scene scene = [] {
+    Scene s;
+    RingRigOptions ro;
+    ro.width = 640;
+    ro.height = 480;
+    const Rig rig = MakeRingRig(ro);
+    const sim::Performer performer{sim::PerformerOptions{}};
+    sim::StudioOptions so;
+    so.noise_sigma = 0;
+    const sim::StudioRenderer renderer(rig, so);
+    const sim::SimPose scan = sim::MotionPose(sim::Motion::kScanPose, performer, 0);
+    const SurfaceCloud scan_hull = CarveFromTruth(rig, renderer, performer, scan, 0.005);
+    s.model = std::make_unique<IcpModel>(
+        IcpModel::Prepare(bench::GroundTruthTemplate(performer, scan, scan_hull.points, scan_hull.normals, "in memory")));
+    for (int f = 0; f < 180; f += 30) {
+      const SurfaceCloud c =
+          CarveFromTruth(rig, renderer, performer, sim::MotionPose(sim::Motion::kGestures, performer, f), 0.01);
+      s.points.push_back(c.points);
+      s.normals.push_back(c.normals);
+      s.mean_points += double(c.points.size()) / 6;
+    }
+    return s;
+  }();
+  return scene;
+}
+
+void BM_FitFrame(benchmark::State& state) {
+  const Scene& s = GetScene();
+  FrameFitOptions o;
+  o.refine.iterations = int(state.range(0));
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  std::size_t i = 0;
+  double inliers = 0;
+  for (auto _ : state) {
+    const FrameFit f = FitFrame(*s.model, s.points[i % s.points.size()], s.normals[i % s.points.size()], o);
+    inliers += f.inlier_ratio;
+    ++i;
+    benchmark::DoNotOptimize(f.pose.root_position);
+  }
+  state.counters["hull_points"] = s.mean_points;
+  state.counters["inlier_ratio"] = inliers / std::max<std::size_t>(1, i);
+  state.SetLabel(o.refine.iterations ? "hierarchy + refinement" : "hierarchy only (paper)");
+}
+BENCHMARK(BM_FitFrame)->Arg(8)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FitFramesParallel(benchmark::State& state) {
+  const Scene& s = GetScene();
+  const FrameFitOptions o;
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, int(state.range(0)));
+  const int frames = 12;
+  double seconds = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    tbb::parallel_for(0, frames, [&](int i) {
+      const FrameFit f = FitFrame(*s.model, s.points[i % s.points.size()], s.normals[i % s.points.size()], o);
+      benchmark::DoNotOptimize(f.pose.root_position);
+    });
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  state.counters["ms_per_frame"] = 1000 * seconds / (double(state.iterations()) * frames);
+  state.SetItemsProcessed(state.iterations() * frames);
+}
+BENCHMARK(BM_FitFramesParallel)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_PclBaseline(benchmark::State& state) {
+  const Scene& s = GetScene();
+  const KinematicModel& km = s.model->kinematics();
+  std::vector<Eigen::Isometry3d> init(km.JointCount());
+  for (int j = 0; j < km.JointCount(); ++j) init[j] = km.world_from_fixed_neutral(j);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const PclBaselineResult r = FitSegmentsWithPcl(*s.model, s.points[i++ % s.points.size()], init, PclBaselineOptions{});
+    benchmark::DoNotOptimize(r.world_from_joint[0]);
+  }
+}
+BENCHMARK(BM_PclBaseline)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_PrepareModel(benchmark::State& state) {
+  const Scene& s = GetScene();
+  BodyTemplate body;
+  body.model = s.model->kinematics();
+  for (int j = 0; j < s.model->SegmentCount(); ++j) {
+    const SegmentSurface& seg = s.model->segment(j);
+    const Eigen::Isometry3d w = body.model.world_from_fixed_neutral(j);
+    for (std::size_t k = 0; k < seg.points.size(); ++k) {
+      body.surface.positions.push_back((w * seg.points[k].cast<double>()).cast<float>());
+      body.surface.normals.push_back((w.linear() * seg.normals[k].cast<double>()).normalized().cast<float>());
+      body.surface.segment.push_back(j);
+    }
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(IcpModel::Prepare(body).SampleCount());
+  state.counters["template_points"] = body.surface.size();
+}
+BENCHMARK(BM_PrepareModel)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,249 @@
+// Tracking accuracy on simulated sessions (after hullcap simulate, key and carve): the hierarchical
+// ICP against the simulator's ground truth, per segment and motion, beside a plain per-segment rigid
+// ICP with PCL. Not a unit test (minutes of work); docs/icp.md lists the figures and the commands.
+//
+//   icp_accuracy --scan <scan session> [--scan-frame F] [--template T] [--paper] [--track] [--pcl] <sessions...>
+//
+// --scan builds the ground-truth template (true joint centres of the scan pose, the scan's carved
+// hull surface labelled by the skin's true vertex labels); --template also tracks with a template
+// file (e.g. from hullcap scan); --paper adds the hierarchy without the articulated refinement;
+// --track adds tracking mode (each frame from the previous one's pose).
+#include "icp/hierarchical_icp.h"
+#include "icp/icp_model.h"
+#include "icp/pcl_baseline.h"
+#include "icp/track_session.h"
+#include "icp/tracking_accuracy.h"
+#include "rigs/session.h"
+#include "skeleton/forward_kinematics.h"
+#include "skeleton/template_io.h"
+#include "tests/bench/icp_bench_support.h"
+
+#include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+namespace fs = std::filesystem;
+using namespace hullcap;
+
+namespace {
+
+struct Frames {
+  std::vector<int> index;
+  std::vector<std::vector<Eigen::Vector3f>> points, normals;
+};
+
+Frames LoadFrames(const std::string& session_dir) {
+  const Session s = Session::Open(session_dir);
+  Frames f;
+  for (int i = s.first_frame(); i < s.end_frame(); ++i) {
+    std::vector<Eigen::Vector3f> p, n;
+    std::string file, why;
+    if (!LoadHullSurface((fs::path(session_dir) / "hulls").string(), i, &p, &n, &file, &why)) {
+      std::fprintf(stderr, "  %s\n", why.c_str());
+      continue;
+    }
+    f.index.push_back(i);
+    f.points.push_back(std::move(p));
+    f.normals.push_back(std::move(n));
+  }
+  return f;
+}
+
+struct Run {
+  std::string method;
+  TrackingAccuracy acc;
+  TrackingAccuracy acc_ok;  // frames flagged ok only
+  double ms_per_frame = 0;  // wall clock, frames in parallel
+  int ok = 0, poor = 0, failed = 0;
+};
+
+Run TrackAll(const std::string& method, const IcpModel& model, const Frames& f, const FrameFitOptions& o,
+             const TruthJoints& truth) {
+  std::vector<TrackedFrame> out(f.index.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  tbb::parallel_for(0, int(f.index.size()), [&](int i) {
+    out[i].frame = f.index[i];
+    out[i].fit = FitFrame(model, f.points[i], f.normals[i], o);
+  });
+  Run r;
+  r.method = method;
+  r.ms_per_frame = 1000 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                   std::max<std::size_t>(1, f.index.size());
+  for (const TrackedFrame& t : out) {
+    r.ok += t.fit.status == FitStatus::kOk;
+    r.poor += t.fit.status == FitStatus::kPoor;
+    r.failed += t.fit.status == FitStatus::kFailed;
+  }
+  r.acc = CompareWithTruth(model.kinematics(), out, truth);
+  r.acc_ok = CompareWithTruth(model.kinematics(), out, truth, false);
+  return r;
+}
+
+// Tracking mode: frames in order, each from the previous frame's pose when that one was ok.
+Run TrackSequential(const std::string& method, const IcpModel& model, const Frames& f, const FrameFitOptions& o,
+                    const TruthJoints& truth) {
+  std::vector<TrackedFrame> out(f.index.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < f.index.size(); ++i) {
+    const BodyPose* start = i > 0 && out[i - 1].fit.status == FitStatus::kOk ? &out[i - 1].fit.pose : nullptr;
+    out[i].frame = f.index[i];
+    out[i].fit = FitFrame(model, f.points[i], f.normals[i], o, start);
+  }
+  Run r;
+  r.method = method;
+  r.ms_per_frame = 1000 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                   std::max<std::size_t>(1, f.index.size());
+  for (const TrackedFrame& t : out) {
+    r.ok += t.fit.status == FitStatus::kOk;
+    r.poor += t.fit.status == FitStatus::kPoor;
+    r.failed += t.fit.status == FitStatus::kFailed;
+  }
+  r.acc = CompareWithTruth(model.kinematics(), out, truth);
+  r.acc_ok = CompareWithTruth(model.kinematics(), out, truth, false);
+  return r;
+}
+
+// PCL baseline: each segment on its own from the neutral template placed by `root` (per frame).
+Run PclAll(const std::string& method, const IcpModel& model, const Frames& f, const TruthJoints& truth,
+           const std::vector<Eigen::Isometry3d>& root_motion) {
+  const KinematicModel& km = model.kinematics();
+  std::vector<TrackedFrame> out(f.index.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  tbb::parallel_for(0, int(f.index.size()), [&](int i) {
+    std::vector<Eigen::Isometry3d> init(km.JointCount());
+    for (int j = 0; j < km.JointCount(); ++j) init[j] = root_motion[i] * km.world_from_fixed_neutral(j);
+    const PclBaselineResult r = FitSegmentsWithPcl(model, f.points[i], init, PclBaselineOptions{});
+    out[i].frame = f.index[i];
+    out[i].fit.status = FitStatus::kOk;
+    out[i].fit.world_from_joint = r.world_from_joint;
+  });
+  Run r;
+  r.method = method;
+  r.ms_per_frame = 1000 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                   std::max<std::size_t>(1, f.index.size());
+  r.ok = int(out.size());
+  r.acc = CompareWithTruth(km, out, truth);
+  r.acc_ok = r.acc;  // the baseline flags nothing
+  return r;
+}
+
+void PrintTable(const std::string& motion, const std::vector<Run>& runs) {
+  std::printf("\n### %s\n\n| segment |", motion.c_str());
+  for (const Run& r : runs) std::printf(" %s |", r.method.c_str());
+  std::printf("\n|---|");
+  for (std::size_t i = 0; i < runs.size(); ++i) std::printf("---|");
+  std::printf("\n");
+  for (std::size_t s = 0; s < runs[0].acc.segments.size(); ++s) {
+    std::printf("| %s (direction RMSE, deg) |", runs[0].acc.segments[s].label.c_str());
+    for (const Run& r : runs) std::printf(" %.2f |", r.acc.segments[s].direction_rmse_deg);
+    std::printf("\n");
+  }
+  std::printf("| joint centres (mean, cm) |");
+  for (const Run& r : runs) std::printf(" %.2f |", r.acc.joint_centre_mean_cm);
+  std::printf("\n| frames ok / poor / failed |");
+  for (const Run& r : runs) std::printf(" %d / %d / %d |", r.ok, r.poor, r.failed);
+  std::printf("\n| worst of torso, arms, thighs, shins over ok frames (RMSE, deg) |");
+  for (const Run& r : runs) {
+    double worst = 0;
+    for (const SegmentAccuracy& a : r.acc_ok.segments)
+      if (a.label == "torso" || a.label.find("arm") != std::string::npos || a.label.find("thigh") != std::string::npos ||
+          a.label.find("shin") != std::string::npos)
+        worst = std::max(worst, a.direction_rmse_deg);
+    std::printf(" %.2f |", worst);
+  }
+  std::printf("\n| joint centres over ok frames (mean, cm) |");
+  for (const Run& r : runs) std::printf(" %.2f |", r.acc_ok.joint_centre_mean_cm);
+  std::printf("\n| time per frame (ms, wall, frames in parallel) |");
+  for (const Run& r : runs) std::printf(" %.1f |", r.ms_per_frame);
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Tracking accuracy of the hierarchical ICP on simulated sessions"};
+  std::string scan, template_path;
+  int scan_frame = 1, threads = 2;
+  bool paper = false, pcl = false, track = false;
+  std::vector<std::string> sessions;
+  app.add_option("--scan", scan, "Scan session (simulated) for the ground-truth template")->required();
+  app.add_option("--scan-frame", scan_frame, "Frame of the scan session")->capture_default_str();
+  app.add_option("--template", template_path, "Also track with this template file");
+  app.add_option("--threads", threads, "Worker threads")->capture_default_str();
+  app.add_flag("--paper", paper, "Also the hierarchy alone (no articulated refinement)");
+  app.add_flag("--pcl", pcl, "Also the PCL per-segment rigid ICP baseline");
+  app.add_flag("--track", track, "Also tracking mode (each frame from the previous frame's pose; one thread)");
+  app.add_option("sessions", sessions, "Performance sessions (simulated, carved)")->required();
+  CLI11_PARSE(app, argc, argv);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+
+  try {
+    // Ground-truth template from the scan session.
+    const sim::Performer performer(bench::PerformerFromTruth((fs::path(scan) / "ground_truth" / "truth.json").string()));
+    const nlohmann::json truth_json = nlohmann::json::parse(ReadFile((fs::path(scan) / "ground_truth" / "truth.json").string()));
+    const sim::SimPose scan_pose = sim::MotionPose(sim::ParseMotion(truth_json.at("motion").get<std::string>()), performer,
+                                                   scan_frame, truth_json.at("fps").get<double>());
+    std::vector<Eigen::Vector3f> sp, sn;
+    std::string file, why;
+    if (!LoadHullSurface((fs::path(scan) / "hulls").string(), scan_frame, &sp, &sn, &file, &why))
+      throw InputError(why);
+    const BodyTemplate gt = bench::GroundTruthTemplate(performer, scan_pose, sp, sn, scan);
+    const IcpModel gt_model = IcpModel::Prepare(gt);
+    std::printf("ground-truth template from %s (%d surface points of the %s)\n", scan.c_str(), gt.surface.size(),
+                file.c_str());
+    std::unique_ptr<IcpModel> built;
+    if (!template_path.empty()) built = std::make_unique<IcpModel>(IcpModel::Prepare(LoadTemplate(template_path)));
+
+    std::map<std::string, std::vector<double>> required;  // segment label -> per-motion RMSE (GT template)
+    for (const std::string& session : sessions) {
+      const Frames f = LoadFrames(session);
+      const TruthJoints truth = LoadTruthJoints((fs::path(session) / "ground_truth" / "joints.csv").string());
+      std::vector<Run> runs;
+      FrameFitOptions o;
+      runs.push_back(TrackAll("hierarchical ICP, GT template", gt_model, f, o, truth));
+      if (paper) {
+        FrameFitOptions p = o;
+        p.refine.iterations = 0;
+        runs.push_back(TrackAll("hierarchy only (paper), GT template", gt_model, f, p, truth));
+      }
+      if (track) runs.push_back(TrackSequential("tracking mode (from previous), GT template", gt_model, f, o, truth));
+      if (built) runs.push_back(TrackAll("hierarchical ICP, builder template", *built, f, o, truth));
+      if (pcl) {
+        // Start: the neutral template on the data's centroid (as the hierarchy's root starts), and on the
+        // hierarchy's own root fit.
+        const KinematicModel& km = gt_model.kinematics();
+        std::vector<Eigen::Isometry3d> at_centroid(f.index.size()), on_root(f.index.size());
+        tbb::parallel_for(0, int(f.index.size()), [&](int i) {
+          Eigen::Vector3d c = Eigen::Vector3d::Zero();
+          for (const Eigen::Vector3f& p : f.points[i]) c += p.cast<double>();
+          c /= double(std::max<std::size_t>(1, f.points[i].size()));
+          at_centroid[i] = Eigen::Translation3d(c - gt_model.neutral_centroid()) * Eigen::Isometry3d::Identity();
+          const FrameFit fit = FitFrame(gt_model, f.points[i], f.normals[i], o);
+          on_root[i] = fit.world_from_joint[0] * km.world_from_fixed_neutral(0).inverse(Eigen::Isometry);
+        });
+        runs.push_back(PclAll("PCL rigid ICP per segment, from the centroid", gt_model, f, truth, at_centroid));
+        runs.push_back(PclAll("PCL rigid ICP per segment, from our root", gt_model, f, truth, on_root));
+      }
+      const std::string motion = fs::path(session).filename().string();
+      PrintTable(motion + " (" + std::to_string(f.index.size()) + " frames)", runs);
+      for (const SegmentAccuracy& s : runs[0].acc.segments) required[s.label].push_back(s.direction_rmse_deg);
+      std::fflush(stdout);
+    }
+    std::printf("\n### summary: direction RMSE per motion, hierarchical ICP with the ground-truth template\n\n");
+    for (const auto& kv : required) {
+      std::printf("%-18s", kv.first.c_str());
+      for (double v : kv.second) std::printf(" %6.2f", v);
+      std::printf("\n");
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "icp_accuracy: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

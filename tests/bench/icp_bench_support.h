@@ -1,0 +1,95 @@
+// Shared by bench_icp and icp_accuracy: a body template built from the simulator's ground truth (the
+// true joint centres of the scan pose and a hull surface segmented by the skin's true vertex labels),
+// standing in for the template builder where a figure must not depend on it.
+#pragma once
+
+#include "icp/point_tree.h"
+#include "rigs/atomic_file.h"
+#include "rigs/input_error.h"
+#include "sim/motion.h"
+#include "sim/performer.h"
+#include "skeleton/body_template.h"
+#include "skeleton/humanoid.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace hullcap::bench {
+
+// The humanoid joint of each simulator segment (the clavicles move with the chest).
+inline int HumanoidJointOfSimSegment(int s) {
+  using S = sim::SimSegment;
+  switch (S(s)) {
+    case S::kLeftShoulder:
+    case S::kRightShoulder: return int(HumanoidJoint::kChest);
+    default: break;
+  }
+  const std::string name = sim::SegmentName(S(s));
+  for (int j = 0; j < kHumanoidJointCount; ++j)
+    if (name == HumanoidJointName(HumanoidJoint(j))) return j;
+  return int(HumanoidJoint::kChest);
+}
+
+inline int SimSegmentOfHumanoidJoint(int j) {
+  for (int s = 0; s < sim::kSimSegmentCount; ++s)
+    if (std::string(sim::SegmentName(sim::SimSegment(s))) == HumanoidJointName(HumanoidJoint(j))) return s;
+  return -1;
+}
+
+// The performer of a simulated session, from ground_truth/truth.json.
+inline sim::PerformerOptions PerformerFromTruth(const std::string& truth_json) {
+  const nlohmann::json t = nlohmann::json::parse(ReadFile(truth_json));
+  sim::PerformerOptions o;
+  const nlohmann::json& p = t.at("performer");
+  o.height = p.at("height").get<double>();
+  o.build = p.at("build").get<double>();
+  o.seed = p.at("seed").get<std::uint32_t>();
+  o.clothing = sim::ParseClothing(p.at("clothing").get<std::string>());
+  if (p.contains("mesh_cell")) o.mesh_cell = p.at("mesh_cell").get<double>();
+  return o;
+}
+
+// Ground-truth template: skeleton from the true joint centres of `pose` (standard humanoid layout,
+// frames and limits), surface = the given hull points, each labelled by the segment of its nearest
+// skin vertex.
+inline BodyTemplate GroundTruthTemplate(const sim::Performer& performer, const sim::SimPose& pose,
+                                        const std::vector<Eigen::Vector3f>& points,
+                                        const std::vector<Eigen::Vector3f>& normals, const std::string& source) {
+  const sim::PoseTruth truth = performer.Truth(pose);
+  using S = sim::SimSegment;
+  HumanoidLandmarks lm;
+  for (int j = 0; j < kHumanoidJointCount; ++j) lm.joint_centre[j] = truth.joint_position[SimSegmentOfHumanoidJoint(j)];
+  lm.head_top = truth.head_top;
+  lm.left_hand_end = truth.segment_end[int(S::kLeftHand)];
+  lm.right_hand_end = truth.segment_end[int(S::kRightHand)];
+  lm.left_toe = truth.segment_end[int(S::kLeftFoot)];
+  lm.right_toe = truth.segment_end[int(S::kRightFoot)];
+  lm.up = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d left = truth.joint_position[int(S::kLeftUpLeg)] - truth.joint_position[int(S::kRightUpLeg)];
+  lm.forward = left.cross(lm.up).normalized();
+  BodyTemplate body;
+  body.model = BuildHumanoidModel(lm);
+  body.forward = lm.forward;
+  body.up = lm.up;
+  const sim::TriangleMesh mesh = performer.PosedMesh(pose);
+  const PointTree tree(mesh.vertices);
+  const std::vector<int>& label = performer.VertexSegment();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    float d2;
+    const int v = tree.Nearest(points[i], 1.0f, &d2);
+    if (v < 0) continue;
+    body.surface.positions.push_back(points[i]);
+    body.surface.normals.push_back(normals[i].normalized());
+    body.surface.segment.push_back(HumanoidJointOfSimSegment(label[v]));
+  }
+  body.provenance.scan_session = source;
+  body.provenance.builder = "ground-truth template (simulator joint centres and skin labels)";
+  body.provenance.notes = "ground truth, not the template builder";
+  const std::string problem = body.Check();
+  if (!problem.empty()) throw InputError("ground-truth template: " + problem);
+  return body;
+}
+
+}  // namespace hullcap::bench

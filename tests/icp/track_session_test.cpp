@@ -1,0 +1,131 @@
+#include "icp/track_session.h"
+
+#include "carve/hull_surface.h"
+#include "carve/surface_cloud_io.h"
+#include "rigs/input_error.h"
+#include "rigs/occupancy_io.h"
+#include "rigs/ring_rig.h"
+#include "rigs/session.h"
+#include "skeleton/forward_kinematics.h"
+#include "skeleton/synthetic_body.h"
+#include "skeleton/template_io.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace hullcap {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+// The synthetic body in a pose as a voxel hull (occupied where a voxel centre is inside a segment),
+// on a grid around the body.
+OccupancyGrid Voxelise(const SyntheticBody& body, const BodyPose& pose, double voxel) {
+  const auto wj = ForwardKinematics(body.model, pose);
+  std::vector<Eigen::Isometry3d> jw;
+  for (const auto& w : wj) jw.push_back(w.inverse(Eigen::Isometry));
+  OccupancyGrid g;
+  g.grid.voxel_size = voxel;
+  g.grid.origin = pose.root_position - Eigen::Vector3d(1.0, 1.0, 1.0);
+  g.grid.dims = Eigen::Vector3i(int(2.0 / voxel), int(2.0 / voxel), int(2.1 / voxel));
+  g.occupied.assign(g.grid.Count(), 0);
+  for (int k = 0; k < g.grid.dims.z(); ++k)
+    for (int j = 0; j < g.grid.dims.y(); ++j)
+      for (int i = 0; i < g.grid.dims.x(); ++i) {
+        const Eigen::Vector3d c = g.grid.Centre(i, j, k);
+        for (int s = 0; s < body.model.JointCount(); ++s) {
+          const Eigen::Vector3d q = jw[s] * c;
+          if (q.norm() > 0.6) continue;
+          if (body.shapes[s].Contains(q)) {
+            g.occupied[g.grid.Index(i, j, k)] = 1;
+            break;
+          }
+        }
+      }
+  return g;
+}
+
+// A three-frame session: frame 0 as surface points (PLY), frame 1 as an occupancy hull (.occ), frame 2
+// without a hull. Every pose file and the summary are written; the two hulls are tracked, the third
+// frame is failed with a reason that names it, and the pose files read back.
+TEST(TrackSession, TracksEveryFrameAndFlagsAMissingHull) {
+  const fs::path dir = fs::temp_directory_path() / "hullcap_track_session_test";
+  fs::remove_all(dir);
+  SessionInfo info;
+  info.kind = SessionKind::kPerformance;
+  info.frame_count = 3;
+  SessionWriter writer(dir.string(), info, MakeRingRig(RingRigOptions{}));
+  writer.Finish();
+  const SyntheticBody body = MakeSyntheticBody();
+  const std::string template_path = (dir / "template.json").string();
+  SaveTemplate(MakeSyntheticTemplate(body), template_path);
+
+  std::mt19937 rng(17);
+  std::vector<BodyPose> truth;
+  truth.push_back(RandomPose(body, RandomPoseOptions{}, rng));
+  truth.push_back(truth[0]);  // the next frame: a little further on
+  truth[1].root_position += Eigen::Vector3d(0.02, -0.01, 0);
+  for (int i = 1; i < body.model.JointCount(); ++i)
+    for (int k = 0; k < body.model.DofCount(i); ++k) truth[1].angles[i][k] += 0.04;
+  ClampToLimits(body.model, &truth[1]);
+  fs::create_directories(dir / "hulls");
+  const TemplateSurface s0 = SampleSyntheticSurface(body, truth[0], 0.01, 5);
+  SurfaceCloud cloud;
+  cloud.points = s0.positions;
+  cloud.normals = s0.normals;
+  SaveSurfaceCloud(cloud, (dir / "hulls" / "000000_surface.ply").string());
+  SaveOccupancy(Voxelise(body, truth[1], 0.01), (dir / "hulls" / "000001.occ").string());
+
+  const TrackSessionResult r = TrackSession(dir.string(), template_path, TrackOptions{});
+  ASSERT_EQ(r.frames.size(), 3u);
+  EXPECT_EQ(r.missing_hulls, 1);
+  EXPECT_EQ(r.frames[0].hull, "hulls/000000_surface.ply");
+  EXPECT_EQ(r.frames[1].hull, "hulls/000001.occ");
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_EQ(r.frames[f].fit.status, FitStatus::kOk) << r.frames[f].fit.Summary();
+    const auto wt = ForwardKinematics(body.model, truth[f]);
+    for (int i = 0; i < body.model.JointCount(); ++i) {
+      const double deg = std::acos(std::min(1.0, BoneDirectionWorld(r.frames[f].fit.world_from_joint, i)
+                                                    .dot(BoneDirectionWorld(wt, i)))) * kRadToDeg;
+      EXPECT_LT(deg, f == 0 ? 1.0 : 3.0) << "frame " << f << " " << body.model.name(i);
+    }
+  }
+  EXPECT_EQ(r.frames[2].fit.status, FitStatus::kFailed);
+  EXPECT_NE(r.frames[2].fit.reason.find("frame 2"), std::string::npos) << r.frames[2].fit.reason;
+
+  for (const char* f : {"000000.json", "000001.json", "000002.json", "tracking.json", "joints.csv", "angles.csv",
+                        "track_options.json"})
+    EXPECT_TRUE(fs::exists(dir / "tracking" / f)) << f;
+  const TrackedFrame back = LoadTrackedFrame(body.model, (dir / "tracking" / "000001.json").string());
+  EXPECT_EQ(back.fit.status, FitStatus::kOk);
+  for (int i = 0; i < body.model.JointCount(); ++i)
+    EXPECT_LT((back.fit.world_from_joint[i].translation() - r.frames[1].fit.world_from_joint[i].translation()).norm(), 1e-5);
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(dir / "tracking" / "tracking.json"));
+  EXPECT_EQ(summary["format"], "hullcap-tracking/1");
+  EXPECT_EQ(summary["frames_ok"], 2);
+  EXPECT_EQ(summary["frames_failed"], 1);
+  EXPECT_EQ(summary["frames"].size(), 3u);
+  EXPECT_EQ(summary["joints"].size(), std::size_t(body.model.JointCount()));
+
+  // Tracking from the previous frame's pose gives the same answers here.
+  TrackOptions previous;
+  previous.from_previous = true;
+  previous.out_dir = (dir / "tracking_prev").string();
+  const TrackSessionResult p = TrackSession(dir.string(), template_path, previous);
+  EXPECT_TRUE(p.frames[1].fit.from_start_pose);
+  for (int i = 0; i < body.model.JointCount(); ++i)
+    EXPECT_LT((p.frames[1].fit.world_from_joint[i].translation() - r.frames[1].fit.world_from_joint[i].translation()).norm(),
+              0.01);
+  TrackOptions bad;
+  bad.frame_count = 0;
+  EXPECT_THROW(TrackSession(dir.string(), template_path, bad), InputError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace hullcap
