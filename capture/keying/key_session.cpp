@@ -11,6 +11,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -138,20 +139,29 @@ CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeyS
   return out;
 }
 
-KeySessionResult KeySession(const Session& session, const KeySessionOptions& options,
-                            const KeySessionCallbacks& callbacks) {
+std::vector<int> KeySessionPlan::Frames() const {
+  std::vector<int> frames;
+  for (int f = first_frame; f < first_frame + frame_count; ++f) frames.push_back(f);
+  return frames;
+}
+
+bool KeySessionPlan::IsPreviewFrame(int frame) const {
+  return std::binary_search(preview_frames.begin(), preview_frames.end(), frame);
+}
+
+KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& options) {
   const std::string err = options.Check();
   if (!err.empty()) throw InputError(err);
-  const double t0 = Now();
   const Rig& rig = session.rig();
-  std::vector<int> cams;
+  KeySessionPlan plan;
+  plan.options = options;
   if (options.cameras.empty()) {
-    for (int c = 0; c < rig.CameraCount(); ++c) cams.push_back(c);
+    for (int c = 0; c < rig.CameraCount(); ++c) plan.cameras.push_back(c);
   } else {
     for (const std::string& name : options.cameras) {
       const int c = rig.FindCamera(name);
       if (c < 0) throw InputError("the session's rig has no camera '" + name + "'");
-      cams.push_back(c);
+      plan.cameras.push_back(c);
     }
   }
   const int first = options.first_frame >= 0 ? options.first_frame : session.first_frame();
@@ -160,133 +170,237 @@ KeySessionResult KeySession(const Session& session, const KeySessionOptions& opt
                      std::to_string(session.first_frame()) + ".." + std::to_string(session.end_frame() - 1));
   const int count = options.frame_count >= 0 ? std::min(options.frame_count, session.end_frame() - first)
                                              : session.end_frame() - first;
+  plan.first_frame = first;
+  plan.frame_count = count;
   const fs::path out_dir = fs::path(session.dir()) / "silhouettes";
   const fs::path truth_dir = fs::path(session.dir()) / "ground_truth" / "silhouettes";
+  plan.out_dir = out_dir.string();
+  plan.truth_dir = truth_dir.string();
   std::error_code ec;
-  for (int c : cams) {
+  for (int c : plan.cameras) {
     fs::create_directories(out_dir / rig.cameras[c].name, ec);
     if (ec) throw InputError("cannot create " + (out_dir / rig.cameras[c].name).string() + ": " + ec.message());
   }
+  // Models, one per camera (reading the clean plates dominates; cameras in parallel). Each model is a
+  // function of its camera's files alone, whatever the number of threads.
+  plan.builds.resize(plan.cameras.size());
+  tbb::parallel_for(std::size_t(0), plan.cameras.size(),
+                    [&](std::size_t i) { plan.builds[i] = BuildCameraModel(session, plan.cameras[i], options); });
+  for (const CameraModelBuild& b : plan.builds) {
+    for (const std::string& w : b.model.warnings()) plan.warnings.push_back(w);
+    if (options.preview_count > 0 || options.preview_every > 0)
+      fs::create_directories(out_dir / "preview" / b.model.camera(), ec);
+  }
+  std::set<int> previews;
+  if (options.preview_every > 0) {
+    for (int f = first; f < first + count; f += options.preview_every) previews.insert(f);
+  } else {
+    for (int f : Spread(first, count, options.preview_count)) previews.insert(f);
+  }
+  plan.preview_frames.assign(previews.begin(), previews.end());
+  plan.evaluate = options.evaluate && fs::is_directory(truth_dir);
+  if (options.evaluate && !plan.evaluate)
+    plan.warnings.push_back("no true silhouettes at " + truth_dir.string() + "; nothing to evaluate against");
+  return plan;
+}
 
+namespace {
+// One camera of one frame: key, write the mask and the preview, compare with the truth.
+KeyedCameraFrame KeyCameraFrame(const Session& session, const KeySessionPlan& plan, std::size_t ci, int frame,
+                                KeyScratch* scratch, const std::function<void(const std::string&)>& warn,
+                                std::vector<std::string>* files, double* keying_seconds) {
+  const KeySessionOptions& options = plan.options;
+  const fs::path out_dir(plan.out_dir);
+  const fs::path truth_dir(plan.truth_dir);
+  const int camera = plan.cameras[ci];
+  const KeyerModel& model = plan.builds[ci].model;
+  KeyedCameraFrame out;
+  KeyedFrameRecord& rec = out.record;
+  rec.frame = frame;
+
+  const std::string path = session.FramePath(camera, frame);
+  cv::Mat image;
+  std::string read_problem;
+  if (!fs::exists(path)) {
+    read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) + ": missing file " + path;
+  } else {
+    image = cv::imread(path, cv::IMREAD_COLOR);
+    if (image.empty())
+      read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) +
+                     ": unreadable or truncated image " + path;
+  }
+  KeyFrameOptions ko;
+  ko.frame = frame;
+  ko.parallel_rows = false;
+  const double k0 = Now();
+  KeyResult r = KeyFrame(model, image, ko, scratch);
+  *keying_seconds = Now() - k0;
+  if (!read_problem.empty()) r.warnings.assign(1, read_problem + "; silhouette flagged");
+  rec.flags = r.flags;
+  rec.foreground_fraction = r.foreground_fraction;
+  for (const std::string& w : r.warnings) {
+    rec.warning += (rec.warning.empty() ? "" : "; ") + w;
+    if (warn) warn(w);
+  }
+  if (options.write_masks && !r.mask.empty()) {
+    const std::string mask_path = (out_dir / model.camera() / (Index6(frame) + ".png")).string();
+    WritePng(mask_path, r.mask, options.png_compression);
+    files->push_back(mask_path);
+    out.mask_written = true;
+  }
+  if (plan.IsPreviewFrame(frame)) {
+    const cv::Mat p = MakeKeyPreview(image, r.mask, r.flags, model.camera() + " frame " + std::to_string(frame));
+    std::vector<std::uint8_t> buf;
+    cv::imencode(".jpg", p, buf, {cv::IMWRITE_JPEG_QUALITY, 85});
+    const std::string preview_path = (out_dir / "preview" / model.camera() / (Index6(frame) + ".jpg")).string();
+    WriteFileAtomically(preview_path, buf.data(), buf.size());
+    files->push_back(preview_path);
+    out.preview_written = true;
+  }
+  if (plan.evaluate && r.usable()) {  // flagged frames are bad input, not keying accuracy
+    const cv::Mat truth = cv::imread((truth_dir / model.camera() / (Index6(frame) + ".png")).string(), cv::IMREAD_GRAYSCALE);
+    if (!truth.empty() && truth.size() == r.mask.size()) {
+      out.comparison = CompareMasks(r.mask, truth);
+      out.evaluated = true;
+    }
+  }
+  return out;
+}
+
+ojson ComparisonJson(const MaskComparison& m) { return {{"tp", m.tp}, {"fp", m.fp}, {"fn", m.fn}, {"tn", m.tn}}; }
+}  // namespace
+
+KeySessionFrameResult KeySessionFrame(const Session& session, const KeySessionPlan& plan, int frame,
+                                      const std::function<void(const std::string&)>& warning,
+                                      const std::function<void()>& camera_done) {
+  if (frame < plan.first_frame || frame >= plan.first_frame + plan.frame_count)
+    throw InputError("frame " + std::to_string(frame) + " is outside the keyed frames " +
+                     std::to_string(plan.first_frame) + ".." + std::to_string(plan.first_frame + plan.frame_count - 1));
+  KeySessionFrameResult res;
+  res.frame = frame;
+  res.cameras.resize(plan.cameras.size());
+  std::vector<std::vector<std::string>> files(plan.cameras.size());
+  std::vector<double> seconds(plan.cameras.size(), 0.0);
   std::mutex mu;
   const auto warn = [&](const std::string& s) {
-    if (!callbacks.warning) return;
+    if (!warning) return;
     std::lock_guard<std::mutex> lock(mu);
-    callbacks.warning(s);
+    warning(s);
   };
+  tbb::enumerable_thread_specific<KeyScratch> scratch;
+  tbb::parallel_for(std::size_t(0), plan.cameras.size(), [&](std::size_t ci) {
+    res.cameras[ci] = KeyCameraFrame(session, plan, ci, frame, &scratch.local(), warn, &files[ci], &seconds[ci]);
+    if (camera_done) {
+      std::lock_guard<std::mutex> lock(mu);
+      camera_done();
+    }
+  });
+  for (std::size_t ci = 0; ci < plan.cameras.size(); ++ci) {
+    res.files.insert(res.files.end(), files[ci].begin(), files[ci].end());
+    res.keying_seconds += seconds[ci];
+  }
+  return res;
+}
 
-  // Models, one per camera (reading the clean plates dominates; cameras in parallel).
-  std::vector<CameraModelBuild> builds(cams.size());
-  tbb::parallel_for(std::size_t(0), cams.size(), [&](std::size_t i) { builds[i] = BuildCameraModel(session, cams[i], options); });
+std::string KeySessionFrameResult::ToJson() const {
+  ojson j;
+  j["frame"] = frame;
+  ojson cams = ojson::array();
+  for (const KeyedCameraFrame& c : cameras) {
+    ojson cj;
+    cj["flags"] = c.record.flags;
+    cj["foreground_fraction"] = c.record.foreground_fraction;  // shortest text that reads back exactly
+    cj["warning"] = c.record.warning;
+    cj["mask"] = c.mask_written;
+    cj["preview"] = c.preview_written;
+    if (c.evaluated) cj["comparison"] = ComparisonJson(c.comparison);
+    cams.push_back(cj);
+  }
+  j["cameras"] = cams;
+  return j.dump();
+}
 
+KeySessionFrameResult KeySessionFrameResult::FromJson(const std::string& json_text, const std::string& source) {
+  KeySessionFrameResult res;
+  try {
+    const ojson j = ojson::parse(json_text);
+    res.frame = j.at("frame").get<int>();
+    for (const ojson& cj : j.at("cameras")) {
+      KeyedCameraFrame c;
+      c.record.frame = res.frame;
+      c.record.flags = cj.at("flags").get<std::uint32_t>();
+      c.record.foreground_fraction = cj.at("foreground_fraction").get<double>();
+      c.record.warning = cj.at("warning").get<std::string>();
+      c.mask_written = cj.at("mask").get<bool>();
+      c.preview_written = cj.at("preview").get<bool>();
+      if (cj.contains("comparison")) {
+        const ojson& m = cj.at("comparison");
+        c.evaluated = true;
+        c.comparison.tp = m.at("tp").get<long long>();
+        c.comparison.fp = m.at("fp").get<long long>();
+        c.comparison.fn = m.at("fn").get<long long>();
+        c.comparison.tn = m.at("tn").get<long long>();
+      }
+      res.cameras.push_back(c);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source + ": not a keyed frame record (" + e.what() + ")");
+  }
+  return res;
+}
+
+KeySessionResult FinishKeySession(const Session& session, const KeySessionPlan& plan,
+                                  const std::vector<KeySessionFrameResult>& frames) {
+  const std::size_t ncams = plan.cameras.size();
+  const int count = plan.frame_count;
+  if (int(frames.size()) != count)
+    throw InputError("keying " + session.dir() + ": " + std::to_string(frames.size()) + " frame results for " +
+                     std::to_string(count) + " frames");
+  for (int fi = 0; fi < count; ++fi)
+    if (frames[fi].frame != plan.first_frame + fi || frames[fi].cameras.size() != ncams)
+      throw InputError("keying " + session.dir() + ": the result of frame " + std::to_string(plan.first_frame + fi) +
+                       " is missing or does not match the session's cameras");
   KeySessionResult res;
-  res.cameras = int(cams.size());
+  res.cameras = int(ncams);
   res.report.session = session.dir();
-  res.report.first_frame = first;
+  res.report.first_frame = plan.first_frame;
   res.report.frame_count = count;
-  res.report.cameras.resize(cams.size());
-  for (std::size_t i = 0; i < cams.size(); ++i) {
+  res.report.cameras.resize(ncams);
+  for (std::size_t i = 0; i < ncams; ++i) {
     CameraKeyingRecord& rec = res.report.cameras[i];
-    const KeyerModel& m = builds[i].model;
+    const KeyerModel& m = plan.builds[i].model;
     rec.camera = m.camera();
     rec.mode = ToString(m.mode());
     rec.clean_plate_frames = m.clean_plate_frames();
     rec.settings = m.options();
-    rec.auto_tuned = builds[i].tuned;
-    rec.tuning = builds[i].tuned ? builds[i].tuning.Summary() : "";
+    rec.auto_tuned = plan.builds[i].tuned;
+    rec.tuning = plan.builds[i].tuned ? plan.builds[i].tuning.Summary() : "";
     rec.warnings = m.warnings();
     rec.frames.resize(count);
     res.chroma_only_cameras += m.mode() == KeyerMode::kChromaOnly;
-    for (const std::string& w : m.warnings()) warn(w);
-    if (options.preview_count > 0 || options.preview_every > 0) fs::create_directories(out_dir / "preview" / rec.camera, ec);
   }
-  std::set<int> preview_frames;
-  if (options.preview_every > 0) {
-    for (int f = first; f < first + count; f += options.preview_every) preview_frames.insert(f);
-  } else {
-    for (int f : Spread(first, count, options.preview_count)) preview_frames.insert(f);
+  for (int fi = 0; fi < count; ++fi) {
+    for (std::size_t ci = 0; ci < ncams; ++ci) {
+      const KeyedCameraFrame& c = frames[fi].cameras[ci];
+      res.report.cameras[ci].frames[fi] = c.record;
+      res.masks_written += c.mask_written;
+      res.previews_written += c.preview_written;
+    }
+    res.keying_seconds += frames[fi].keying_seconds;
   }
-  const bool evaluate = options.evaluate && fs::is_directory(truth_dir);
-  if (options.evaluate && !evaluate)
-    warn("no true silhouettes at " + truth_dir.string() + "; nothing to evaluate against");
-  std::vector<CameraEvaluation> eval(cams.size());
-  std::vector<std::vector<MaskComparison>> per_frame(cams.size(), std::vector<MaskComparison>(count));
-  std::vector<std::vector<char>> evaluated(cams.size(), std::vector<char>(count, 0));
-
-  std::atomic<int> done{0}, masks{0}, previews{0};
-  std::atomic<long long> keying_ns{0};
-  const int total = int(cams.size()) * count;
-  tbb::enumerable_thread_specific<KeyScratch> scratch;
-  tbb::parallel_for(0, total, [&](int task) {
-    const std::size_t ci = std::size_t(task / std::max(1, count));
-    const int fi = task % std::max(1, count);
-    const int frame = first + fi;
-    const int camera = cams[ci];
-    const KeyerModel& model = builds[ci].model;
-    KeyedFrameRecord& rec = res.report.cameras[ci].frames[fi];
-    rec.frame = frame;
-
-    const std::string path = session.FramePath(camera, frame);
-    cv::Mat image;
-    std::string read_problem;
-    if (!fs::exists(path)) {
-      read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) + ": missing file " + path;
-    } else {
-      image = cv::imread(path, cv::IMREAD_COLOR);
-      if (image.empty())
-        read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) +
-                       ": unreadable or truncated image " + path;
-    }
-    KeyFrameOptions ko;
-    ko.frame = frame;
-    ko.parallel_rows = false;
-    const double k0 = Now();
-    KeyResult r = KeyFrame(model, image, ko, &scratch.local());
-    keying_ns += (long long)((Now() - k0) * 1e9);
-    if (!read_problem.empty()) r.warnings.assign(1, read_problem + "; silhouette flagged");
-    rec.flags = r.flags;
-    rec.foreground_fraction = r.foreground_fraction;
-    for (const std::string& w : r.warnings) {
-      rec.warning += (rec.warning.empty() ? "" : "; ") + w;
-      warn(w);
-    }
-    if (options.write_masks && !r.mask.empty()) {
-      WritePng((out_dir / model.camera() / (Index6(frame) + ".png")).string(), r.mask, options.png_compression);
-      ++masks;
-    }
-    if (preview_frames.count(frame)) {
-      const cv::Mat p = MakeKeyPreview(image, r.mask, r.flags, model.camera() + " frame " + std::to_string(frame));
-      std::vector<std::uint8_t> buf;
-      cv::imencode(".jpg", p, buf, {cv::IMWRITE_JPEG_QUALITY, 85});
-      WriteFileAtomically((out_dir / "preview" / model.camera() / (Index6(frame) + ".jpg")).string(), buf.data(),
-                          buf.size());
-      ++previews;
-    }
-    if (evaluate && r.usable()) {  // flagged frames are bad input, not keying accuracy
-      const cv::Mat truth = cv::imread((truth_dir / model.camera() / (Index6(frame) + ".png")).string(), cv::IMREAD_GRAYSCALE);
-      if (!truth.empty() && truth.size() == r.mask.size()) {
-        per_frame[ci][fi] = CompareMasks(r.mask, truth);
-        evaluated[ci][fi] = 1;
-      }
-    }
-    const int d = ++done;
-    if (callbacks.progress) {
-      std::lock_guard<std::mutex> lock(mu);
-      callbacks.progress(d, total);
-    }
-  });
-
-  for (std::size_t ci = 0; ci < cams.size(); ++ci) {
+  res.frames_keyed = int(ncams) * count;
+  for (std::size_t ci = 0; ci < ncams; ++ci) {
     CameraKeyingRecord& rec = res.report.cameras[ci];
     res.flagged += rec.FlaggedFrames();
-    if (!evaluate) continue;
-    CameraEvaluation& e = eval[ci];
+    if (!plan.evaluate) continue;
+    CameraEvaluation e;
     for (int fi = 0; fi < count; ++fi) {
-      if (!evaluated[ci][fi]) continue;
-      e.total += per_frame[ci][fi];
+      const KeyedCameraFrame& c = frames[fi].cameras[ci];
+      if (!c.evaluated) continue;
+      e.total += c.comparison;
       ++e.frames;
-      const double iou = per_frame[ci][fi].iou();
-      if (iou < e.min_frame_iou) e.min_frame_iou = iou, e.min_frame = first + fi;
+      const double iou = c.comparison.iou();
+      if (iou < e.min_frame_iou) e.min_frame_iou = iou, e.min_frame = plan.first_frame + fi;
     }
     rec.has_evaluation = e.frames > 0;
     rec.evaluation = e;
@@ -298,12 +412,54 @@ KeySessionResult KeySession(const Session& session, const KeySessionOptions& opt
         res.evaluation_total.min_frame_iou = e.min_frame_iou, res.evaluation_total.min_frame = e.min_frame;
     }
   }
-  res.frames_keyed = done;
-  res.masks_written = masks;
-  res.previews_written = previews;
-  res.keying_seconds = double(keying_ns.load()) * 1e-9;
+  const fs::path out_dir(plan.out_dir);
   SaveKeyingReport(res.report, (out_dir / "keying.json").string());
-  WriteFileAtomically((out_dir / "key_options.json").string(), options.ToJson());
+  WriteFileAtomically((out_dir / "key_options.json").string(), plan.options.ToJson());
+  return res;
+}
+
+KeySessionResult KeySession(const Session& session, const KeySessionOptions& options,
+                            const KeySessionCallbacks& callbacks) {
+  const double t0 = Now();
+  std::mutex mu;
+  const auto warn = [&](const std::string& s) {
+    if (!callbacks.warning) return;
+    std::lock_guard<std::mutex> lock(mu);
+    callbacks.warning(s);
+  };
+  const KeySessionPlan plan = PlanKeySession(session, options);
+  for (const std::string& w : plan.warnings) warn(w);
+
+  // Every camera-frame in parallel (a frame's cameras alone would leave cores idle on small rigs).
+  const std::size_t ncams = plan.cameras.size();
+  const int count = plan.frame_count;
+  std::vector<KeySessionFrameResult> frames(count);
+  std::vector<std::vector<std::vector<std::string>>> files(count, std::vector<std::vector<std::string>>(ncams));
+  std::vector<std::vector<double>> seconds(count, std::vector<double>(ncams, 0.0));
+  for (int fi = 0; fi < count; ++fi) {
+    frames[fi].frame = plan.first_frame + fi;
+    frames[fi].cameras.resize(ncams);
+  }
+  std::atomic<int> done{0};
+  const int total = int(ncams) * count;
+  tbb::enumerable_thread_specific<KeyScratch> scratch;
+  tbb::parallel_for(0, total, [&](int task) {
+    const std::size_t ci = std::size_t(task / std::max(1, count));
+    const int fi = task % std::max(1, count);
+    frames[fi].cameras[ci] = KeyCameraFrame(session, plan, ci, plan.first_frame + fi, &scratch.local(), warn,
+                                            &files[fi][ci], &seconds[fi][ci]);
+    const int d = ++done;
+    if (callbacks.progress) {
+      std::lock_guard<std::mutex> lock(mu);
+      callbacks.progress(d, total);
+    }
+  });
+  for (int fi = 0; fi < count; ++fi)
+    for (std::size_t ci = 0; ci < ncams; ++ci) {
+      frames[fi].files.insert(frames[fi].files.end(), files[fi][ci].begin(), files[fi][ci].end());
+      frames[fi].keying_seconds += seconds[fi][ci];
+    }
+  KeySessionResult res = FinishKeySession(session, plan, frames);
   res.seconds = Now() - t0;
   return res;
 }

@@ -59,8 +59,13 @@ struct KeySessionCallbacks {
 };
 
 // Throws InputError for bad options, an unknown camera name, or an unwritable output folder.
+// PlanKeySession, then every frame (camera-frames in parallel), then FinishKeySession.
 KeySessionResult KeySession(const Session& session, const KeySessionOptions& options,
                             const KeySessionCallbacks& callbacks = {});
+
+// The same work in three parts, for a runner that spreads the frames over processes
+// (docs/distributed.md): a plan built identically in every process, one call per frame, and the
+// session's files from the frames' results in frame order.
 
 // Builds the per-camera model from a session's clean plate (chroma-only with a warning when it
 // has none), auto-tuned with `tune_frames` frames when `auto_tune`. For live or distributed use.
@@ -69,6 +74,59 @@ struct CameraModelBuild {
   AutoTuneResult tuning;  // tuning.options == model.options(); notes empty when not tuned
   bool tuned = false;
 };
+
+// Everything per session: cameras, frames, the per-camera models (auto-tuned from the clean plates and
+// a few spread frames; the result does not depend on the number of threads), the preview frames.
+struct KeySessionPlan {
+  KeySessionOptions options;
+  std::vector<int> cameras;              // rig indices, in the order keyed
+  std::vector<CameraModelBuild> builds;  // one per entry of `cameras`
+  int first_frame = 0;
+  int frame_count = 0;
+  std::vector<int> preview_frames;       // ascending
+  bool evaluate = false;                 // options.evaluate and the true silhouettes exist
+  std::string out_dir;                   // <session>/silhouettes
+  std::string truth_dir;                 // <session>/ground_truth/silhouettes
+  std::vector<std::string> warnings;     // the models' warnings, a missing truth folder
+  std::vector<int> Frames() const;       // first_frame .. first_frame + frame_count - 1
+  bool IsPreviewFrame(int frame) const;
+};
+// Throws InputError for bad options, an unknown camera, a first frame outside the session, or an
+// output folder that cannot be created (it creates the camera and preview folders).
+KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& options);
+
+// One camera of one keyed frame.
+struct KeyedCameraFrame {
+  KeyedFrameRecord record;     // flags, foreground fraction, warnings (one sentence each, "; ")
+  bool mask_written = false;
+  bool preview_written = false;
+  bool evaluated = false;      // compared with the true silhouette (usable frames only)
+  MaskComparison comparison;   // when evaluated
+};
+
+struct KeySessionFrameResult {
+  int frame = 0;
+  std::vector<KeyedCameraFrame> cameras;  // in the plan's camera order
+  std::vector<std::string> files;         // every file written (masks, previews), absolute
+  double keying_seconds = 0;              // not part of the JSON form
+  // Deterministic JSON (no timings): the frame's record; FromJson throws InputError naming `source`.
+  std::string ToJson() const;
+  static KeySessionFrameResult FromJson(const std::string& json_text, const std::string& source);
+};
+// Keys every camera of one frame (cameras in parallel) and writes its masks and previews atomically.
+// A missing or bad image is a flagged camera, not an exception. warning: one call per sentence
+// (serialised); camera_done after each camera (serialised).
+KeySessionFrameResult KeySessionFrame(const Session& session, const KeySessionPlan& plan, int frame,
+                                      const std::function<void(const std::string&)>& warning = nullptr,
+                                      const std::function<void()>& camera_done = nullptr);
+
+// The report (keying.json), evaluation totals and key_options.json from the frames' results, one per
+// plan frame in frame order. seconds is left 0 (the caller knows the wall time).
+KeySessionResult FinishKeySession(const Session& session, const KeySessionPlan& plan,
+                                  const std::vector<KeySessionFrameResult>& frames);
+
+// Builds the per-camera model (CameraModelBuild above) from a session's clean plate (chroma-only
+// with a warning when it has none), auto-tuned with `tune_frames` frames when `auto_tune`.
 CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeySessionOptions& options);
 
 }  // namespace hullcap::keying
