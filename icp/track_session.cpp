@@ -243,15 +243,35 @@ TrackSessionResult TrackSession(const std::string& session_dir, const std::strin
     result.missing_hulls += t.hull.empty();
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  WriteTrackSummary(model.kinematics(), result.frames, session_dir, template_path, body.provenance, session.info().fps,
+                    options, result.seconds);
+  return result;
+}
+
+std::string TrackHullDir(const std::string& session_dir, const TrackOptions& options) {
+  return HullDir(session_dir, options);
+}
+std::string TrackOutDir(const std::string& session_dir, const TrackOptions& options) {
+  return OutDir(session_dir, options);
+}
+
+void WriteTrackSummary(const KinematicModel& model, const std::vector<TrackedFrame>& frames,
+                       const std::string& session_dir, const std::string& template_path,
+                       const TemplateProvenance& provenance, double fps, const TrackOptions& options,
+                       double seconds) {
+  const std::string out = OutDir(session_dir, options);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError("track: cannot create " + out + " (" + ec.message() + ").");
+  WriteFileAtomically((fs::path(out) / "track_options.json").string(), TrackOptionsToJson(options));
   TrackingRunInfo info;
   info.session = session_dir;
   info.template_path = template_path;
-  info.provenance = body.provenance;
-  info.fps = session.info().fps;
+  info.provenance = provenance;
+  info.fps = fps;
   info.options_json = TrackOptionsToJson(options);
-  info.seconds = result.seconds;
-  WriteTrackingSummary(model.kinematics(), result.frames, info, result.out_dir);
-  return result;
+  info.seconds = seconds;
+  WriteTrackingSummary(model, frames, info, out);
 }
 
 }  // namespace hullcap

@@ -55,4 +55,16 @@ TrackSessionResult TrackSession(const std::string& session_dir, const std::strin
 // The options as JSON (written as track_options.json).
 std::string TrackOptionsToJson(const TrackOptions& options);
 
+// Where a session's hulls are read from and its poses written to (the options' folders or the defaults).
+std::string TrackHullDir(const std::string& session_dir, const TrackOptions& options);
+std::string TrackOutDir(const std::string& session_dir, const TrackOptions& options);
+
+// The session's summary files as TrackSession writes them, from the frames in frame order:
+// tracking.json, joints.csv, angles.csv (tracking_io.h) and track_options.json, in TrackOutDir.
+// seconds: the run's wall-clock time. Throws InputError when the folder cannot be written.
+void WriteTrackSummary(const KinematicModel& model, const std::vector<TrackedFrame>& frames,
+                       const std::string& session_dir, const std::string& template_path,
+                       const TemplateProvenance& provenance, double fps, const TrackOptions& options,
+                       double seconds);
+
 }  // namespace hullcap

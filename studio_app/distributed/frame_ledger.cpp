@@ -160,4 +160,10 @@ std::string CheckLedgerEntry(const FrameTask& task, int frame, const std::string
   return "";
 }
 
+std::string OutputPath(const std::string& base_dir, const std::string& path) {
+  const std::string stored = StoredPath(base_dir, path);
+  if (stored != path) return stored;
+  return std::filesystem::absolute(path).string();
+}
+
 }  // namespace hullcap::distributed

@@ -76,6 +76,14 @@ LaunchInfo DetectLaunch() {
       break;
     }
   }
+  if (info.under_mpi) {
+    info.size = 0;
+    for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_NTASKS"})
+      if (const char* v = Env(var)) {
+        info.size = std::atoi(v);
+        break;
+      }
+  }
   return info;
 }
 

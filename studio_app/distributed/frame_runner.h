@@ -49,6 +49,9 @@ struct RunOptions {
   double progress_seconds = 10;  // at most one progress line per this many seconds; <= 0: none
   // Receives progress lines (coordinator only); default: standard error.
   std::function<void(const std::string& line)> log;
+  // Coordinator only, serialised: (frames computed so far, frames to compute) at the start and after
+  // every computed frame of any rank, whatever progress_seconds says (for a progress bar).
+  std::function<void(int done, int total)> on_progress;
   std::string Check() const;     // empty when valid, else a sentence naming the field
 };
 
@@ -56,6 +59,7 @@ struct RunOptions {
 struct LaunchInfo {
   bool under_mpi = false;  // launched by mpirun, mpiexec or srun with PMI/PMIx
   int rank = 0;            // this process' rank (0 when not under MPI)
+  int size = 1;            // ranks of the job; 0 when launched by MPI but the environment does not say
 };
 LaunchInfo DetectLaunch();
 bool BuiltWithMpi();

@@ -38,6 +38,10 @@ struct FrameOutcome {
   std::vector<std::string> outputs;       // every file the frame wrote (absolute, or relative to base_dir)
 };
 
+// An output path for FrameOutcome::outputs: relative to base_dir when it lies in it (as a path that
+// starts with base_dir), else absolute (a relative path would otherwise be read as relative to base_dir).
+std::string OutputPath(const std::string& base_dir, const std::string& path);
+
 // One frame's result as assembled by the coordinator, in frame order.
 struct FrameRecord {
   int frame = 0;

@@ -196,6 +196,7 @@ void ProgressReporter::Start(int reused) {
   std::lock_guard<std::mutex> lock(mu_);
   reused_ = reused;
   start_ = last_ = std::chrono::steady_clock::now();
+  if (options_.on_progress) options_.on_progress(0, total_ - reused);
   if (options_.progress_seconds <= 0) return;
   char buf[256];
   std::snprintf(buf, sizeof buf, "%d of %d frames to compute (%d valid from an earlier run), %d rank%s", total_ - reused,
@@ -208,6 +209,7 @@ void ProgressReporter::Done(const FrameRecord& record) {
   ++computed_;
   if (record.status == FrameStatus::kFlagged) ++flagged_;
   if (record.status == FrameStatus::kFailed) ++failed_;
+  if (options_.on_progress) options_.on_progress(computed_, total_ - reused_);
   if (options_.progress_seconds <= 0) return;
   const int todo = total_ - reused_;
   if (SecondsSince(last_) < options_.progress_seconds && computed_ < todo) return;
