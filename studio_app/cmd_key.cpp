@@ -1,5 +1,7 @@
 // hullcap key <session>: chroma-key silhouettes for every camera and frame of a session
 // (docs/keying.md), with overlay previews, keying.json, and --evaluate against true silhouettes.
+// The frames run through the frame runner (docs/distributed.md): under mpirun/srun they are spread
+// over the ranks, and a stopped run is finished by running the same command again.
 #include "studio_app/commands.h"
 
 #include "capture/keying/key_frame.h"
@@ -7,11 +9,16 @@
 #include "rigs/atomic_file.h"
 #include "rigs/input_error.h"
 #include "rigs/session.h"
+#include "studio_app/distributed/frame_runner.h"
+#include "studio_app/distributed/key_stage.h"
+#include "studio_app/distributed/run_options_cli.h"
 
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <mutex>
+#include <stdexcept>
 
 namespace hullcap::app {
 
@@ -24,6 +31,7 @@ struct KeyArgs {
   bool quiet = false;
   double threshold = 0;
   keying::KeySessionOptions opts;
+  distributed::RunFlags run;
 };
 
 void PrintEvaluation(const keying::KeySessionResult& r) {
@@ -61,7 +69,8 @@ void AddKeyCommand(CLI::App& app) {
   key->add_flag("--evaluate", a->opts.evaluate,
                 "Compare with <session>/ground_truth/silhouettes and print IoU, precision and recall per camera");
   key->add_flag("--quiet", a->quiet, "No progress bar and no per-frame warnings");
-  key->callback([a] {
+  distributed::AddRunFlags(key, &a->run);
+  key->callback([a, key] {
     keying::KeySessionOptions o = a->opts;
     if (!a->options_file.empty())
       o.keyer = keying::KeyerOptions::FromJson(ReadFile(a->options_file), a->options_file);
@@ -74,24 +83,37 @@ void AddKeyCommand(CLI::App& app) {
     if (a->no_previews) o.preview_count = 0, o.preview_every = 0;
     const std::string err = o.Check();
     if (!err.empty()) throw InputError(err);
-    const Session session = Session::Open(a->session);
-    std::printf("key: %s, %d cameras, frames %d..%d%s\n", a->session.c_str(), session.rig().CameraCount(),
-                session.first_frame(), session.end_frame() - 1, o.auto_tune ? ", auto-tuning per camera" : "");
-    std::fflush(stdout);
+    distributed::RunOptions ro = distributed::ApplyRunFlags(a->run);
+    if (key->get_option("--progress")->count() == 0) ro.progress_seconds = 0;  // the bar shows it
+    const bool coordinator = distributed::IsCoordinatorProcess(ro.mpi);
+    const double t0 = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    auto session = std::make_shared<const Session>(Session::Open(a->session));
+    if (coordinator) {
+      std::printf("key: %s, %d cameras, frames %d..%d%s\n", a->session.c_str(), session->rig().CameraCount(),
+                  session->first_frame(), session->end_frame() - 1, o.auto_tune ? ", auto-tuning per camera" : "");
+      std::fflush(stdout);
+    }
 
-    keying::KeySessionCallbacks cb;
     int warnings = 0;
     auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
     bool bar_shown = false;
-    cb.warning = [&](const std::string& w) {
+    std::mutex mu;
+    const auto warn = [&](const std::string& w) {
+      std::lock_guard<std::mutex> lock(mu);
       ++warnings;
       if (a->quiet && warnings > 20) return;
       if (bar_shown) std::fprintf(stderr, "\n");
       bar_shown = false;
       std::fprintf(stderr, "warning: %s\n", w.c_str());
     };
-    cb.progress = [&](int done, int total) {
-      if (a->quiet) return;
+    const distributed::KeyStage stage = distributed::MakeKeyStage(session, o, warn);
+    if (coordinator)
+      for (const std::string& w : stage.plan->warnings) warn(w);
+    const int cams = int(stage.plan->cameras.size());
+    ro.on_progress = [&](int done_frames, int total_frames) {
+      if (a->quiet || done_frames == 0) return;  // drawn after the first frame, as before
+      std::lock_guard<std::mutex> lock(mu);
+      const int done = done_frames * cams, total = total_frames * cams;
       const auto now = std::chrono::steady_clock::now();
       if (done != total && now - last < std::chrono::milliseconds(200)) return;
       last = now;
@@ -101,7 +123,10 @@ void AddKeyCommand(CLI::App& app) {
       bar_shown = true;
       if (done == total) std::fprintf(stderr, "\n"), bar_shown = false;
     };
-    const keying::KeySessionResult r = keying::KeySession(session, o, cb);
+    const distributed::RunSummary run = distributed::RunFrames(stage.task, stage.frames, ro);
+    if (!run.coordinator) return;
+    keying::KeySessionResult r = *stage.result;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count() - t0;
     for (const auto& c : r.report.cameras)
       std::printf("  %-8s %-11s %2d plates  %3d flagged  %s\n", c.camera.c_str(), c.mode.c_str(), c.clean_plate_frames,
                   c.FlaggedFrames(), c.tuning.c_str());
@@ -109,6 +134,10 @@ void AddKeyCommand(CLI::App& app) {
     std::printf("%s\n", r.Summary().c_str());
     std::printf("wrote %s/silhouettes/ (keying.json, key_options.json%s)\n", a->session.c_str(),
                 r.previews_written ? ", preview/" : "");
+    // What the runner adds: ranks, frames valid from an earlier run, frames that failed.
+    if (run.used_mpi || !run.complete() || run.tasks.at(0).reused > 0) std::printf("%s", run.Summary().c_str());
+    if (!run.complete())
+      throw std::runtime_error("some frames were not keyed (listed above); run the same command again to key just those");
   });
 }
 }  // namespace

@@ -1,15 +1,23 @@
 // hullcap track <session> --template T: fit the body template to every frame's hull with the
 // hierarchical rotation-only ICP; poses and fit status go to <session>/tracking/ (docs/icp.md).
+// The frames run through the frame runner (docs/distributed.md): under mpirun/srun they are spread
+// over the ranks, and a stopped run is finished by running the same command again. --from-previous
+// chains the frames, so it runs in one process as before.
 #include "studio_app/commands.h"
 
 #include "icp/track_session.h"
 #include "icp/tracking_accuracy.h"
 #include "rigs/input_error.h"
 #include "skeleton/template_io.h"
+#include "rigs/session.h"
 #include "studio_app/app_progress.h"
+#include "studio_app/distributed/frame_runner.h"
+#include "studio_app/distributed/run_options_cli.h"
+#include "studio_app/distributed/track_stage.h"
 
 #include <filesystem>
 #include <iostream>
+#include <stdexcept>
 
 namespace hullcap::app {
 
@@ -21,6 +29,7 @@ struct TrackArgs {
   TrackOptions options;
   bool no_recover = false;
   bool quiet = false;
+  distributed::RunFlags run;
 };
 
 void AddTrackCommand(CLI::App& app) {
@@ -46,16 +55,37 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-recover", a->no_recover, "Do not retry a poor frame from every root orientation");
   cmd->add_flag("--quiet", a->quiet, "No progress bar");
-  cmd->callback([a] {
+  distributed::AddRunFlags(cmd, &a->run);
+  cmd->callback([a, cmd] {
     if (!std::filesystem::is_directory(a->session))
       throw InputError("track: the session folder " + a->session + " does not exist.");
     if (!std::filesystem::is_regular_file(a->template_path))
       throw InputError("track: the template file " + a->template_path + " does not exist.");
     a->options.fit.recover = !a->no_recover;
-    ProgressBar bar("track", !a->quiet);
-    const TrackSessionResult r =
-        TrackSession(a->session, a->template_path, a->options, [&bar](int done, int total) { bar.Update(done, total); });
-    bar.Finish();
+    distributed::RunOptions ro = distributed::ApplyRunFlags(a->run);
+    if (cmd->get_option("--progress")->count() == 0) ro.progress_seconds = 0;  // the bar shows it
+    const distributed::LaunchInfo launch = distributed::DetectLaunch();
+    const bool spread = ro.mpi == distributed::MpiMode::kOn || (ro.mpi == distributed::MpiMode::kAuto && launch.under_mpi);
+    if (a->options.from_previous && spread && launch.size != 1)
+      throw InputError("track: --from-previous starts each frame from the previous frame's pose, so the frames cannot be "
+                       "spread over " + (launch.size > 1 ? std::to_string(launch.size) + " " : std::string("several ")) +
+                       "ranks; run it as one process (without mpirun) or leave --from-previous out.");
+    TrackSessionResult r;
+    distributed::RunSummary run;
+    if (a->options.from_previous) {  // frames chained: one process, in order, no resume
+      ProgressBar bar("track", !a->quiet);
+      r = TrackSession(a->session, a->template_path, a->options, [&bar](int done, int total) { bar.Update(done, total); });
+      bar.Finish();
+    } else {
+      const distributed::TrackStage stage = distributed::MakeTrackStage(
+          std::make_shared<const Session>(Session::Open(a->session)), a->template_path, a->options);
+      ProgressBar bar("track", !a->quiet && distributed::IsCoordinatorProcess(ro.mpi));
+      ro.on_progress = [&bar](int done, int total) { bar.Update(done, total); };
+      run = distributed::RunFrames(stage.task, stage.frames, ro);
+      bar.Finish();
+      if (!run.coordinator) return;
+      r = *stage.result;
+    }
     std::cout << r.Summary() << "\n";
     const std::string truth = (std::filesystem::path(a->session) / "ground_truth" / "joints.csv").string();
     if (std::filesystem::exists(truth)) {
@@ -63,7 +93,11 @@ void AddTrackCommand(CLI::App& app) {
       const TrackingAccuracy acc = CompareWithTruth(body.model, r.frames, LoadTruthJoints(truth));
       std::cout << "against the simulator's ground truth:\n" << acc.Table() << "\n";
     }
+    // What the runner adds: ranks, frames valid from an earlier run, frames that failed.
+    if (!run.tasks.empty() && (run.used_mpi || !run.complete() || run.tasks.at(0).reused > 0)) std::cout << run.Summary();
     if (r.failed == int(r.frames.size())) throw InputError("track: no frame could be tracked.");
+    if (!run.complete())
+      throw std::runtime_error("some frames were not tracked (listed above); run the same command again to track just those");
   });
 }
 

@@ -31,3 +31,12 @@ if(HULLCAP_WITH_MPI)
     add_dependencies(distributed_mpi_test hullcap)
   endif()
 endif()
+if(HULLCAP_WITH_MPI AND TARGET hullcap AND TARGET hullcap_keying AND TARGET hullcap_icp)
+  # `hullcap key` and `hullcap track` under mpirun, against one process and the library.
+  hullcap_add_test(distributed_commands_mpi_test SOURCES commands_mpi_test.cpp
+    DEPS hullcap_keying hullcap_icp hullcap_skeleton hullcap_carve hullcap_rigs nlohmann_json::nlohmann_json
+    LABELS distributed TIMEOUT 120)
+  add_dependencies(distributed_commands_mpi_test hullcap)
+  target_compile_definitions(distributed_commands_mpi_test PRIVATE
+    HULLCAP_MPIEXEC="${MPIEXEC_EXECUTABLE}" HULLCAP_EXE="$<TARGET_FILE:hullcap>")
+endif()

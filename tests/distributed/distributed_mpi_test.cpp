@@ -3,6 +3,7 @@
 #include "studio_app/distributed/frame_ledger.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "tests/distributed/probe_task.h"
+#include "tests/distributed/process_helpers.h"
 #include "tests/distributed/test_dirs.h"
 
 #include <fcntl.h>
@@ -29,40 +30,8 @@ namespace {
 namespace fs = std::filesystem;
 using testing::ScratchDir;
 
-// Starts a program with stdout and stderr appended to `log`.
-pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    ::setpgid(0, 0);  // its own process group, so a hung job can be stopped as a whole
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-// The exit code, 128 + signal, or -1 after `timeout` (the job is then killed).
-int Wait(pid_t pid, std::chrono::seconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  for (;;) {
-    int status = 0;
-    const pid_t r = ::waitpid(pid, &status, WNOHANG);
-    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    if (std::chrono::steady_clock::now() > end) {
-      ::kill(-pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-}
+using testing::Spawn;
+using testing::Wait;
 
 std::vector<std::string> MpiRun(int ranks, const std::vector<std::string>& probe_args) {
   std::vector<std::string> a{HULLCAP_MPIEXEC, "--oversubscribe", "--allow-run-as-root", "-np", std::to_string(ranks),
@@ -238,8 +207,10 @@ TEST_F(MpiRunTest, HullcapBatchUnderMpirunMatchesHullcapCarveAndOneProcess) {
   EXPECT_NE(Log().find("3 ranks (MPI)"), std::string::npos) << Log();
   EXPECT_EQ(testing::Snapshot(s + "/digest"), digest_reference);
   auto batch = testing::Snapshot(s + "/hulls");
-  for (auto it = batch.begin(); it != batch.end();)
-    it = it->first.rfind("frame_records/", 0) == 0 ? batch.erase(it) : std::next(it);
+  // Both runs keep frame records; carve's hold the frames' wall-clock timings, so they are left out.
+  for (auto* files : {&batch, &reference})
+    for (auto it = files->begin(); it != files->end();)
+      it = it->first.rfind("frame_records/", 0) == 0 ? files->erase(it) : std::next(it);
   // Timings differ between any two runs; everything else is equal.
   auto untimed = [](const std::string& text) {
     nlohmann::json j = nlohmann::json::parse(text);
