@@ -1,6 +1,6 @@
 add_subdirectory(report)
 add_subdirectory(export)
-if(HULLCAP_WITH_MPI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/distributed/CMakeLists.txt)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/distributed/CMakeLists.txt)  # with or without MPI (HULLCAP_WITH_MPI)
   add_subdirectory(distributed)
 endif()
 
