@@ -10,6 +10,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
 namespace hullcap::distributed {
 
@@ -27,6 +28,28 @@ CarveStatus ParseCarveStatus(const std::string& text, const std::string& source)
                         CarveStatus::kTooFewSilhouettes})
     if (text == ToString(s)) return s;
   throw InputError(source + ": unknown carve status '" + text + "'");
+}
+// Per frame, what silhouettes/keying.json says about it (every camera's flags and warning), so that a
+// frame is carved again when its keying changed, not whenever keying.json was rewritten (every run of
+// `hullcap key` rewrites it). A file that is missing or not JSON enters as a whole (CarveSession
+// reports the latter).
+std::map<int, std::string> KeyingPerFrame(const std::string& path, std::string* whole) {
+  std::map<int, std::string> per_frame;
+  *whole = "";
+  if (!fs::exists(path)) return per_frame;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadFile(path));
+    for (const auto& cam : j.at("cameras")) {
+      const std::string name = cam.value("name", "");
+      for (const auto& f : cam.at("frames"))
+        per_frame[f.at("frame").get<int>()] += name + ":" + f.value("flags", nlohmann::json::array()).dump() + ":" +
+                                               f.value("warning", "") + "\n";
+    }
+  } catch (const std::exception&) {
+    per_frame.clear();
+    *whole = ReadFile(path);
+  }
+  return per_frame;
 }
 }  // namespace
 
@@ -94,11 +117,14 @@ CarveStage MakeCarveStage(std::shared_ptr<const Session> session, const SessionC
   task.base_dir = dir;
   task.ledger_dir = out + "/frame_records";
   task.output_dirs = {out};
-  task.fingerprint = [session, dir, options_json](int frame) {
+  std::string keying_whole;
+  auto keying = std::make_shared<const std::map<int, std::string>>(KeyingPerFrame(dir + "/silhouettes/keying.json", &keying_whole));
+  task.fingerprint = [session, dir, options_json, keying, keying_whole](int frame) {
     Fingerprint fp(dir);
     fp.Add("options", options_json);
     fp.AddFile(dir + "/" + session->info().rig_file);
-    fp.AddFile(dir + "/silhouettes/keying.json");  // the keyer's per-frame flags
+    const auto k = keying->find(frame);  // the keyer's flags of this frame
+    fp.Add("keying", keying_whole.empty() ? (k == keying->end() ? std::string("none") : k->second) : keying_whole);
     for (const Camera& c : session->rig().cameras) fp.AddFile(dir + "/silhouettes/" + c.name + "/" + FrameName(frame) + ".png");
     fp.AddFile(dir + "/ground_truth/occupancy/" + FrameName(frame) + ".occ");
     return fp.Digest();
