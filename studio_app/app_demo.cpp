@@ -4,7 +4,10 @@
 #include "capture/recorder.h"
 #include "capture/recording_convert.h"
 #include "capture/recording_reader.h"
+#include "capture/session_playback.h"
 #include "carve/session_carver.h"
+#include "icp/track_session.h"
+#include "icp/tracking_accuracy.h"
 #include "rigs/atomic_file.h"
 #include "rigs/input_error.h"
 #include "rigs/ring_rig.h"
@@ -14,8 +17,12 @@
 #include "sim/simulate.h"
 #include "sim/studio_renderer.h"
 #include "skeleton/scan_session.h"
+#include "skeleton/template_io.h"
 #include "studio_app/app_progress.h"
-#include "studio_app/app_track_stage.h"
+#include "studio_app/app_motion_export.h"
+#include "studio_app/app_session_report.h"
+
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -52,74 +59,31 @@ std::string Index6(int i) {
   return b;
 }
 
-// Ground truth of the simulated take, renumbered to the recorded session's frames: session frame i
-// shows source frame (first_seq + i) % n (the fake cameras loop over the prepared frames).
-void RemapGroundTruth(const std::string& truth_session, const std::string& session, std::int64_t first_seq, int n) {
-  const fs::path from = fs::path(truth_session) / "ground_truth", to = fs::path(session) / "ground_truth";
-  if (!fs::exists(from)) return;
-  fs::create_directories(to);
-  auto src_of = [&](int i) { return int((first_seq + i) % n); };
-  std::map<int, std::vector<int>> sessions_of;  // source frame -> session frames
-  for (int i = 0; i < n; ++i) sessions_of[src_of(i)].push_back(i);
-  for (const auto& entry : fs::directory_iterator(from)) {
-    const std::string name = entry.path().filename().string();
-    if (entry.is_directory()) {
-      // silhouettes/<camera>/<frame>.png, occupancy/<frame>.occ
-      for (const auto& f : fs::recursive_directory_iterator(entry.path())) {
-        if (!f.is_regular_file()) continue;
-        const std::string stem = f.path().stem().string();
-        if (stem.size() != 6 || stem.find_first_not_of("0123456789") != std::string::npos) continue;
-        const fs::path rel = fs::relative(f.path().parent_path(), from);
-        fs::create_directories(to / rel);
-        for (int i : sessions_of[std::stoi(stem)])
-          fs::copy_file(f.path(), to / rel / (Index6(i) + f.path().extension().string()),
-                        fs::copy_options::overwrite_existing);
-      }
-    } else if (entry.path().extension() == ".csv") {
-      // frame is the first column
-      std::ifstream in(entry.path());
-      std::ostringstream out;
-      std::string line;
-      std::getline(in, line);
-      out << line << "\n";
-      std::map<int, std::vector<std::string>> rows;
-      while (std::getline(in, line)) {
-        const auto comma = line.find(',');
-        if (comma == std::string::npos) continue;
-        rows[std::stoi(line.substr(0, comma))].push_back(line.substr(comma));
-      }
-      for (int i = 0; i < n; ++i)
-        for (const std::string& rest : rows[src_of(i)]) out << i << rest << "\n";
-      WriteFileAtomically((to / name).string(), out.str());
-    } else {
-      fs::copy_file(entry.path(), to / name, fs::copy_options::overwrite_existing);
-    }
-  }
-}
-
 struct Take {
   std::string truth_dir;    // simulator output with ground truth
   std::string session_dir;  // the studio's session (recorded through Aravis, or the renders)
   int frames = 0;
 };
 
-// Records `n` framesets of `provider` through sixteen in-process Aravis fake cameras and converts
-// the recording to a session. Returns the first frameset's trigger sequence number.
-std::int64_t RecordThroughAravis(const Rig& rig, const capture::FrameProvider& provider, int n,
-                                 const std::string& recording_dir, const std::string& session_dir,
-                                 const std::string& kind) {
+// Records `n` framesets of `studio` through sixteen in-process Aravis fake cameras (the real
+// acquisition code: streaming, frameset assembly, crash-safe recording) and converts the recording to
+// a session. Frameset seq k shows the provider's frame k and becomes session frame first_frame + k.
+capture::SessionExportResult RecordThroughAravis(const Rig& rig, const capture::SimulatedStudioOptions& studio, int n,
+                                                 int first_frame, const std::string& recording_dir,
+                                                 const std::string& session_dir, const std::string& kind) {
   capture::RecordOptions ro;
   ro.out_dir = recording_dir;
   ro.rig = rig;
   ro.profile.pixel_format = capture::PixelFormat::kRGB8;  // lossless: the session equals the renders
   ro.profile.frame_rate = 30.0;
   ro.simulated = true;
-  ro.simulation.provider = provider;
+  ro.simulation = studio;
   ro.simulation.prepared_frames = n;
   ProgressBar prep("prepare");
   ro.simulation.progress = [&](int d, int t) { prep.Update(d, t); };
   ro.seconds = 0;
-  ro.max_framesets = n;
+  ro.last_seq = n - 1;  // play the take once
+  ro.frame_offset = first_frame;
   ro.kind = kind;
   const capture::RecordResult r = capture::Record(ro);
   prep.Finish();
@@ -134,7 +98,19 @@ std::int64_t RecordThroughAravis(const Rig& rig, const capture::FrameProvider& p
   const capture::SessionExportResult ex = capture::ExportSession(rec, eo);
   conv.Finish();
   std::cout << "  " << ex.Summary() << "\n";
-  return ex.first_seq;
+  return ex;
+}
+
+// A simulated take filmed by the fake cameras: the session keeps the take's frame indices, so the
+// simulator's ground truth applies to it unchanged.
+void RecordTake(const Rig& rig, const std::string& truth_dir, const std::string& recording_dir,
+                const std::string& session_dir) {
+  const capture::SessionPlayback play = capture::PlaySession(truth_dir);
+  RecordThroughAravis(rig, play.studio, play.frame_count, play.first_frame, recording_dir, session_dir,
+                      ToString(play.session->info().kind));
+  const fs::path truth = fs::path(truth_dir) / "ground_truth";
+  if (fs::exists(truth))
+    fs::copy(truth, fs::path(session_dir) / "ground_truth", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
 }
 
 void CopyCleanPlate(const std::string& clean_session, const std::string& session) {
@@ -157,6 +133,20 @@ int RunDemo(const DemoOptions& o) {
   const fs::path out = fs::absolute(o.out_dir);
   fs::remove_all(out);
   fs::create_directories(out);
+  {
+    nlohmann::ordered_json used;
+    used["format"] = "hullcap-demo-options/1";
+    used["performance_frames"] = o.performance_frames;
+    used["scan_frames"] = o.scan_frames;
+    used["clean_plate_frames"] = o.clean_plate_frames;
+    used["motion"] = o.motion;
+    used["height"] = o.height;
+    used["build"] = o.build;
+    used["seed"] = o.seed;
+    used["aravis"] = o.aravis;
+    used["report"] = o.report;
+    WriteFileAtomically((out / "demo_options.json").string(), used.dump(2) + "\n");
+  }
   std::cout << "hullcap demo: the simulated 16-camera studio, end to end, into " << out.string() << "\n";
 
   RingRigOptions rig_options;
@@ -204,21 +194,14 @@ int RunDemo(const DemoOptions& o) {
   const std::string clean_session = (out / "sessions" / "clean_plate").string();
   if (o.aravis) {
     std::cout << "  clean plate (" << o.clean_plate_frames << " framesets of the empty studio)\n";
-    RecordThroughAravis(
-        rig, [&](int camera, std::uint64_t seq, cv::Mat& img) { img = studio.RenderCleanPlate(camera, 7919 * (seq + 1)); },
-        o.clean_plate_frames, (out / "recordings" / "clean_plate").string(), clean_session, "clean_plate");
+    capture::SimulatedStudioOptions empty;
+    empty.provider = [&](int camera, std::uint64_t seq, cv::Mat& img) { img = studio.RenderCleanPlate(camera, 7919 * (seq + 1)); };
+    RecordThroughAravis(rig, empty, o.clean_plate_frames, 0, (out / "recordings" / "clean_plate").string(), clean_session,
+                        "clean_plate");
     for (Take* take : {&scan, &perf}) {
-      const Session truth = Session::Open(take->truth_dir);
-      const int n = take->frames;
-      std::cout << "  " << fs::path(take->session_dir).filename().string() << " (" << n << " framesets)\n";
-      const std::int64_t first_seq = RecordThroughAravis(
-          rig,
-          [&truth, n](int camera, std::uint64_t seq, cv::Mat& img) {
-            img = truth.ReadFrame(camera, truth.first_frame() + int(seq % std::uint64_t(n)));
-          },
-          n, (out / "recordings" / fs::path(take->session_dir).filename()).string(), take->session_dir,
-          ToString(truth.info().kind));
-      RemapGroundTruth(take->truth_dir, take->session_dir, first_seq, n);
+      const std::string name = fs::path(take->session_dir).filename().string();
+      std::cout << "  " << name << " (" << take->frames << " framesets)\n";
+      RecordTake(rig, take->truth_dir, (out / "recordings" / name).string(), take->session_dir);
     }
   } else {
     SessionInfo info;
@@ -241,7 +224,9 @@ int RunDemo(const DemoOptions& o) {
   Stage("3/8 key: chroma key + clean-plate model, auto-tuned per camera");
   const auto t_key = Clock::now();
   std::map<std::string, keying::KeySessionResult> keyed;
+  double perf_key_seconds = 0;
   for (const Take* take : {&scan, &perf}) {
+    const auto t_take = Clock::now();
     const Session s = Session::Open(take->session_dir);
     keying::KeySessionOptions ko;
     ko.evaluate = true;
@@ -256,6 +241,7 @@ int RunDemo(const DemoOptions& o) {
     bar.Finish();
     std::cout << "  " << fs::path(take->session_dir).filename().string() << ": " << r.Summary() << "\n";
     keyed[take->session_dir] = r;
+    if (take == &perf) perf_key_seconds = Since(t_take);
   }
   const double key_seconds = Since(t_key);
 
@@ -263,7 +249,9 @@ int RunDemo(const DemoOptions& o) {
   Stage("4/8 carve: octree visual hull (scan 5 mm, performance 1 cm)");
   const auto t_carve = Clock::now();
   std::map<std::string, SessionCarveResult> carved;
+  double perf_carve_seconds = 0;
   for (const Take* take : {&scan, &perf}) {
+    const auto t_take = Clock::now();
     SessionCarveOptions co;
     co.carve.voxel_size = take == &scan ? 0.005 : 0.01;
     co.write_ply = true;  // meshes: the scan's goes into the template, the performance's into the report
@@ -272,6 +260,7 @@ int RunDemo(const DemoOptions& o) {
     bar.Finish();
     std::cout << "  " << fs::path(take->session_dir).filename().string() << ":\n" << r.Summary() << "\n";
     carved[take->session_dir] = r;
+    if (take == &perf) perf_carve_seconds = Since(t_take);
   }
   const double carve_seconds = Since(t_carve);
 
@@ -287,22 +276,76 @@ int RunDemo(const DemoOptions& o) {
   }
   const double scan_seconds = Since(t_scan);
 
-  // 6-8. Tracking, export and report, with the accuracy against the ground truth.
-  const TrackStageResult track = RunTrackStages(perf.session_dir, scan_result.template_path, o.report, "6/8");
+  // 6. Tracking: every frame on its own against the template (no drift), in parallel.
+  Stage("6/8 track: hierarchical rotation-only ICP, every frame against the template on its own");
+  const auto t_track = Clock::now();
+  TrackSessionResult tracked;
+  {
+    ProgressBar bar("track");
+    tracked = TrackSession(perf.session_dir, scan_result.template_path, TrackOptions{},
+                           [&](int d, int t) { bar.Update(d, t); });
+    bar.Finish();
+  }
+  std::cout << tracked.Summary() << "\n";
+  const double track_seconds = Since(t_track);
+
+  // 7. Export for animation.
+  Stage("7/8 export: BVH (Y up, centimetres), joint centres and angles as CSV, JSON");
+  const auto t_export = Clock::now();
+  const BodyTemplate body = LoadTemplate(scan_result.template_path);
+  const Session perf_session = Session::Open(perf.session_dir);
+  MotionExportOptions mo;
+  mo.template_path = scan_result.template_path;
+  mo.tracking_dir = tracked.out_dir;
+  mo.out_dir = (fs::path(perf.session_dir) / "export").string();
+  const MotionExportResult exported =
+      ExportTrackedFrames(body.model, tracked.frames, perf_session.first_frame(), perf_session.info().frame_count,
+                          perf_session.info().fps, mo.out_dir, mo);
+  std::cout << exported.Summary() << "\n";
+  const double export_seconds = Since(t_export);
+
+  // 8. Report.
+  double report_seconds = 0;
+  std::string report_path;
+  if (o.report) {
+    Stage("8/8 report: hull and fitted skeleton from several viewpoints, plots, statistics (VTK offscreen)");
+    const auto t_report = Clock::now();
+    const SessionReportResult rep = WriteSessionReport(perf.session_dir, SessionReportOptions{});
+    std::cout << rep.Summary() << "\n";
+    report_path = rep.index_html;
+    report_seconds = Since(t_report);
+  }
 
   Stage("Summary");
-  std::printf("  simulate %.1f s, record %.1f s, key %.1f s, carve %.1f s, scan %.1f s, track %.1f s, export+report %.1f s\n",
-              sim_seconds, rec_seconds, key_seconds, carve_seconds, scan_seconds, track.track_seconds,
-              track.export_seconds + track.report_seconds);
+  const int n = perf_session.info().frame_count;
+  std::printf("  wall time: simulate %.1f s, record %.1f s, key %.1f s, carve %.1f s, scan %.1f s, track %.1f s, "
+              "export %.1f s, report %.1f s\n",
+              sim_seconds, rec_seconds, key_seconds, carve_seconds, scan_seconds, track_seconds, export_seconds,
+              report_seconds);
+  std::printf("  performance throughput (%d frames, 16 cameras 640x480, 1 cm voxels): key %.1f frames/s, "
+              "carve %.1f frames/s (with meshes), track %.1f frames/s; all three %.1f frames/s\n"
+              "  (keying includes its evaluation against the true silhouettes)\n",
+              n, n / std::max(1e-9, perf_key_seconds), n / std::max(1e-9, perf_carve_seconds),
+              n / std::max(1e-9, track_seconds), n / std::max(1e-9, perf_key_seconds + perf_carve_seconds + track_seconds));
   for (const auto& [dir, r] : keyed)
     if (r.evaluated)
       std::printf("  keying %-12s IoU %.4f  precision %.4f  recall %.4f (against the true silhouettes)\n",
                   fs::path(dir).filename().string().c_str(), r.evaluation_total.total.iou(),
                   r.evaluation_total.total.precision(), r.evaluation_total.total.recall());
   std::printf("  template: %s\n", scan_result.template_path.c_str());
-  for (const std::string& line : track.summary_lines) std::printf("  %s\n", line.c_str());
+  std::printf("  tracked frames: %d ok, %d poor, %d failed of %d\n", tracked.ok, tracked.poor, tracked.failed, n);
+  const fs::path truth = fs::path(perf.session_dir) / "ground_truth" / "joints.csv";
+  if (fs::exists(truth)) {
+    const TrackingAccuracy acc = CompareWithTruth(body.model, tracked.frames, LoadTruthJoints(truth.string()));
+    std::printf("  tracking accuracy against the simulator's ground truth:\n");
+    std::istringstream lines(acc.Table());
+    for (std::string l; std::getline(lines, l);) std::printf("    %s\n", l.c_str());
+  }
+  std::printf("  motion: %s/motion.bvh (and joint_centres.csv, joint_angles.csv, fit.csv, motion.json)\n",
+              mo.out_dir.c_str());
+  if (!report_path.empty()) std::printf("  report: %s\n", report_path.c_str());
   std::printf("  total %.1f s. Everything is under %s\n", Since(t0), out.string().c_str());
-  return track.ok ? 0 : 4;
+  return tracked.ok > 0 ? 0 : 4;
 }
 
 }  // namespace hullcap::app

@@ -12,15 +12,66 @@ std::vector<CommandRegistration>& CommandRegistry() {
 }
 }  // namespace hullcap::app
 
+namespace {
+
+// `--config FILE` may follow the command (`hullcap carve S --config studio.toml`); the parser reads
+// it as an option of the whole program, so it is moved in front of the command.
+std::vector<std::string> ConfigFirst(int argc, char** argv, std::string* file) {
+  std::vector<std::string> config, rest;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) {
+      config.push_back(a);
+      config.push_back(argv[++i]);
+      *file = config.back();
+    } else if (a.rfind("--config=", 0) == 0) {
+      config.push_back(a);
+      *file = a.substr(9);
+    } else {
+      rest.push_back(a);
+    }
+  }
+  config.insert(config.end(), rest.begin(), rest.end());
+  std::reverse(config.begin(), config.end());  // CLI11 takes the arguments in reverse order
+  return config;
+}
+
+// CLI11 says "INI was not able to parse carve.voxl"; an operator needs the file and the option.
+std::string ConfigErrorSentence(const std::string& what, const std::string& file) {
+  const std::string marker = "not able to parse ";
+  const auto at = what.find(marker);
+  if (at == std::string::npos) return "the config file " + file + ": " + what;
+  const std::string key = what.substr(at + marker.size());
+  const auto dot = key.find('.');
+  if (dot == std::string::npos)
+    return "the config file " + file + " sets '" + key + "' outside a [command] section; put it under the command it is for, e.g. [carve].";
+  return "the config file " + file + " sets '" + key.substr(dot + 1) + "', which is not an option of 'hullcap " +
+         key.substr(0, dot) + "' (see hullcap " + key.substr(0, dot) + " --help).";
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"hullcap - markerless volumetric capture studio"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hullcap 0.1.0");
+  app.set_config("--config", "",
+                 "Options from a TOML file: one [<command>] section per command, keys named like its long options "
+                 "(given on the command line, an option wins)");
+  app.allow_config_extras(CLI::config_extras_mode::error);
   auto commands = hullcap::app::CommandRegistry();
   std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   for (const auto& c : commands) c.add(app);
+  std::string config_file;
+  std::vector<std::string> args = ConfigFirst(argc, argv, &config_file);
   try {
-    app.parse(argc, argv);
+    app.parse(args);
+  } catch (const CLI::ConfigError& e) {
+    std::cerr << "hullcap: " << ConfigErrorSentence(e.what(), config_file) << "\n";
+    return 2;
+  } catch (const CLI::FileError& e) {
+    std::cerr << "hullcap: the config file " << config_file << " cannot be read (missing or not readable).\n";
+    return 2;
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const hullcap::InputError& e) {

@@ -1,3 +1,9 @@
 hullcap_add_test(report_test SOURCES report_test.cpp DEPS hullcap_report opencv_imgcodecs)
 hullcap_add_test(bvh_export_test SOURCES bvh_export_test.cpp DEPS hullcap_export)
 hullcap_add_test(blender_bvh_test SOURCES blender_bvh_test.cpp DEPS hullcap_export)
+if(TARGET hullcap_icp)
+  hullcap_add_test(app_commands_test SOURCES app_commands_test.cpp
+    DEPS hullcap_icp hullcap_skeleton hullcap_rigs nlohmann_json::nlohmann_json TIMEOUT 120)
+  target_compile_definitions(app_commands_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
+  add_dependencies(app_commands_test hullcap)
+endif()

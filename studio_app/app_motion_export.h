@@ -1,0 +1,50 @@
+// Motion export of a tracked session for animation: the poses of <session>/tracking/ on the
+// template's skeleton, written as BVH, CSV and JSON into <session>/export/ (docs/formats.md, "Motion
+// export"). Used by `hullcap export` and `hullcap demo`.
+#pragma once
+
+#include "icp/tracking_io.h"
+#include "skeleton/kinematic_model.h"
+
+#include <string>
+#include <vector>
+
+namespace hullcap::app {
+
+struct MotionExportOptions {
+  std::string tracking_dir;    // "" = <session>/tracking
+  std::string template_path;   // "" = the template named in <tracking dir>/tracking.json
+  std::string out_dir;         // "" = <session>/export
+  std::vector<std::string> formats = {"bvh", "csv", "json"};
+  // BVH: a failed frame (or, with export_poor = false, a poor one) keeps the last good pose so the
+  // animation stays continuous; false writes the template's rest pose there instead.
+  bool hold_flagged_frames = true;
+  bool export_poor = true;     // poor fits are exported (and flagged in fit.csv); failed ones never
+  int bvh_decimals = 4;        // 1..9
+  std::string Check() const;   // empty when valid, else a sentence naming the field
+};
+
+struct MotionExportResult {
+  std::string out_dir;
+  std::vector<std::string> files;  // written, absolute
+  int frames = 0;                  // session frames exported (one BVH frame each)
+  int valid = 0;                   // frames with their own tracked pose
+  int flagged = 0;                 // frames held or at rest: failed, poor (when not exported) or untracked
+  std::vector<std::string> flagged_lines;  // one sentence per flagged frame (the first 20)
+  double seconds = 0;
+  std::string Summary() const;
+};
+
+// Reads every frame's pose file of the session (a frame without one is flagged "not tracked") and
+// exports. Throws InputError for bad options, an unreadable template, or a session never tracked.
+MotionExportResult ExportMotion(const std::string& session_dir, const MotionExportOptions& options);
+
+// The same from poses in memory: frames in order, for the session frames [first, first + count).
+MotionExportResult ExportTrackedFrames(const KinematicModel& model, const std::vector<TrackedFrame>& frames,
+                                       int first_frame, int frame_count, double fps, const std::string& out_dir,
+                                       const MotionExportOptions& options);
+
+// The options as JSON (written as export_options.json).
+std::string MotionExportOptionsToJson(const MotionExportOptions& options);
+
+}  // namespace hullcap::app
