@@ -181,12 +181,15 @@ std::string SessionCarveResult::Summary() const {
   return s;
 }
 
-SessionCarveResult CarveSession(const std::string& session_dir, const SessionCarveOptions& options,
-                                const std::function<void(int, int)>& progress) {
+struct CarveSessionModels {
+  Rig rig;
+  VoxelGrid grid;
+  std::map<std::pair<std::string, int>, std::string> keyer_flags;
+};
+
+CarveSessionPlan PlanCarveSession(const std::string& session_dir, const SessionCarveOptions& options) {
   if (const std::string e = options.Check(); !e.empty()) throw InputError("carve options: " + e);
-  const auto t0 = std::chrono::steady_clock::now();
   const Session session = Session::Open(session_dir);
-  const Rig& rig = session.rig();
   const std::string sil_dir = session_dir + "/silhouettes";
   if (!fs::is_directory(sil_dir))
     throw InputError("session '" + session_dir + "' has no silhouettes/ folder: run 'hullcap key' first");
@@ -194,101 +197,137 @@ SessionCarveResult CarveSession(const std::string& session_dir, const SessionCar
   if (first < session.first_frame() || first >= session.end_frame())
     throw InputError("first frame " + std::to_string(first) + " is outside the session's frames " +
                      std::to_string(session.first_frame()) + ".." + std::to_string(session.end_frame() - 1));
-  const int end = options.frame_count > 0 ? std::min(session.end_frame(), first + options.frame_count) : session.end_frame();
-  const auto keyer_flags = ReadKeyingFlags(sil_dir + "/keying.json");
-
-  SessionCarveResult out;
-  out.out_dir = options.out_dir.empty() ? session_dir + "/hulls" : options.out_dir;
+  CarveSessionPlan plan;
+  plan.session_dir = session_dir;
+  plan.options = options;
+  plan.first_frame = first;
+  plan.end_frame = options.frame_count > 0 ? std::min(session.end_frame(), first + options.frame_count) : session.end_frame();
+  auto models = std::make_shared<CarveSessionModels>();
+  models->rig = session.rig();
+  models->keyer_flags = ReadKeyingFlags(sil_dir + "/keying.json");
+  models->grid = VoxelGrid::Over(models->rig.capture_volume, options.carve.voxel_size);
+  plan.models = models;
+  plan.out_dir = options.out_dir.empty() ? session_dir + "/hulls" : options.out_dir;
   std::error_code ec;
-  fs::create_directories(out.out_dir, ec);
-  if (ec) throw InputError("cannot create hull folder '" + out.out_dir + "': " + ec.message());
-  WriteFileAtomically(out.out_dir + "/carve_options.json", CarveOptionsToJson(options));
-  const VoxelGrid grid = VoxelGrid::Over(rig.capture_volume, options.carve.voxel_size);
+  fs::create_directories(plan.out_dir, ec);
+  if (ec) throw InputError("cannot create hull folder '" + plan.out_dir + "': " + ec.message());
+  return plan;
+}
 
-  nlohmann::json frames_json = nlohmann::json::array();
-  auto write_index = [&](bool done) {
-    nlohmann::json j;
-    j["format"] = "hullcap-hulls/1";
-    j["session"] = session_dir;
-    j["complete"] = done;
-    j["options"] = OptionsJson(options);
-    j["grid"] = {{"origin", Vec(grid.origin)}, {"voxel_size", grid.voxel_size}, {"dims", {grid.dims.x(), grid.dims.y(), grid.dims.z()}}};
-    j["frames_carved"] = out.frames;
-    j["frames_flagged"] = out.flagged;
-    j["frames"] = frames_json;
-    WriteFileAtomically(out.out_dir + "/carve.json", j.dump(1) + "\n");
-  };
-
-  const int total = end - first;
-  for (int frame = first; frame < end; ++frame) {
-    FrameCarveRecord rec;
-    rec.frame = frame;
-    const int n = rig.CameraCount();
-    std::vector<cv::Mat> masks(static_cast<std::size_t>(n));
-    std::vector<std::string> why(static_cast<std::size_t>(n));
-    tbb::parallel_for(0, n, [&](int c) {
-      const Camera& cam = rig.cameras[c];
-      const auto flag = keyer_flags.find({cam.name, frame});
-      if (flag != keyer_flags.end()) {
-        why[c] = "flagged by the keyer: " + flag->second;
-        return;
-      }
-      const std::string path = sil_dir + "/" + cam.name + "/" + FrameName(frame) + ".png";
-      if (!fs::exists(path)) {
-        why[c] = "missing";
-        return;
-      }
-      cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-      if (m.empty()) {
-        why[c] = "unreadable or truncated";
-        return;
-      }
-      if (m.depth() != CV_8U) {
-        why[c] = "not an 8-bit image";
-        return;
-      }
-      if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
-      else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2GRAY);
-      if (m.cols != cam.width || m.rows != cam.height) {
-        why[c] = "wrong size " + std::to_string(m.cols) + "x" + std::to_string(m.rows);
-        return;
-      }
-      masks[c] = m;
-    });
-    for (int c = 0; c < n; ++c)
-      if (!why[c].empty()) rec.unknown_cameras.push_back({rig.cameras[c].name, why[c]});
-    rec.result = CarveFrameset(rig, masks, options.carve);
-    for (const UnknownCamera& u : rec.unknown_cameras)
-      for (std::string& w : rec.result.warnings)
-        if (w.find("camera " + u.camera + " ") == 0) w = "camera " + u.camera + " silhouette " + u.why + ": treated as unknown";
-    rec.flagged = rec.result.flagged() || !rec.unknown_cameras.empty();
-
-    const std::string base = out.out_dir + "/" + FrameName(frame);
-    if (options.write_occupancy) SaveOccupancy(rec.result.occupancy, base + ".occ");
-    if (options.write_surface && rec.result.surface.size()) SaveSurfaceCloud(rec.result.surface, base + "_surface.ply");
-    if (options.write_ply && !rec.result.mesh.empty()) SaveMesh(rec.result.mesh, base + ".ply");
-    if (options.write_obj && !rec.result.mesh.empty()) SaveMesh(rec.result.mesh, base + ".obj");
-    const std::string truth_path = session_dir + "/ground_truth/occupancy/" + FrameName(frame) + ".occ";
-    if (fs::exists(truth_path)) {
-      const OccupancyGrid truth = LoadOccupancy(truth_path);
-      if (truth.grid.dims == grid.dims && std::abs(truth.grid.voxel_size - grid.voxel_size) < 1e-9)
-        rec.truth = CompareToTruth(rec.result.occupancy, truth);
+FrameCarveRecord CarveSessionFrame(const CarveSessionPlan& plan, int frame, std::vector<std::string>* files,
+                                   std::string* entry_json) {
+  const SessionCarveOptions& options = plan.options;
+  const Rig& rig = plan.models->rig;
+  const VoxelGrid& grid = plan.models->grid;
+  const auto& keyer_flags = plan.models->keyer_flags;
+  const std::string sil_dir = plan.session_dir + "/silhouettes";
+  FrameCarveRecord rec;
+  rec.frame = frame;
+  const int n = rig.CameraCount();
+  std::vector<cv::Mat> masks(static_cast<std::size_t>(n));
+  std::vector<std::string> why(static_cast<std::size_t>(n));
+  tbb::parallel_for(0, n, [&](int c) {
+    const Camera& cam = rig.cameras[c];
+    const auto flag = keyer_flags.find({cam.name, frame});
+    if (flag != keyer_flags.end()) {
+      why[c] = "flagged by the keyer: " + flag->second;
+      return;
     }
-    // Keep the figures, release the bulk.
-    rec.result.occupancy.occupied = {};
-    rec.result.surface = {};
-    const std::size_t triangles = rec.result.mesh.triangles.size();
-    rec.result.mesh = {};
+    const std::string path = sil_dir + "/" + cam.name + "/" + FrameName(frame) + ".png";
+    if (!fs::exists(path)) {
+      why[c] = "missing";
+      return;
+    }
+    cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (m.empty()) {
+      why[c] = "unreadable or truncated";
+      return;
+    }
+    if (m.depth() != CV_8U) {
+      why[c] = "not an 8-bit image";
+      return;
+    }
+    if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+    else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2GRAY);
+    if (m.cols != cam.width || m.rows != cam.height) {
+      why[c] = "wrong size " + std::to_string(m.cols) + "x" + std::to_string(m.rows);
+      return;
+    }
+    masks[c] = m;
+  });
+  for (int c = 0; c < n; ++c)
+    if (!why[c].empty()) rec.unknown_cameras.push_back({rig.cameras[c].name, why[c]});
+  rec.result = CarveFrameset(rig, masks, options.carve);
+  for (const UnknownCamera& u : rec.unknown_cameras)
+    for (std::string& w : rec.result.warnings)
+      if (w.find("camera " + u.camera + " ") == 0) w = "camera " + u.camera + " silhouette " + u.why + ": treated as unknown";
+  rec.flagged = rec.result.flagged() || !rec.unknown_cameras.empty();
+
+  const std::string base = plan.out_dir + "/" + FrameName(frame);
+  const auto wrote = [files](const std::string& path) {
+    if (files) files->push_back(path);
+  };
+  if (options.write_occupancy) SaveOccupancy(rec.result.occupancy, base + ".occ"), wrote(base + ".occ");
+  if (options.write_surface && rec.result.surface.size())
+    SaveSurfaceCloud(rec.result.surface, base + "_surface.ply"), wrote(base + "_surface.ply");
+  if (options.write_ply && !rec.result.mesh.empty()) SaveMesh(rec.result.mesh, base + ".ply"), wrote(base + ".ply");
+  if (options.write_obj && !rec.result.mesh.empty()) SaveMesh(rec.result.mesh, base + ".obj"), wrote(base + ".obj");
+  const std::string truth_path = plan.session_dir + "/ground_truth/occupancy/" + FrameName(frame) + ".occ";
+  if (fs::exists(truth_path)) {
+    const OccupancyGrid truth = LoadOccupancy(truth_path);
+    if (truth.grid.dims == grid.dims && std::abs(truth.grid.voxel_size - grid.voxel_size) < 1e-9)
+      rec.truth = CompareToTruth(rec.result.occupancy, truth);
+  }
+  // Keep the figures, release the bulk.
+  rec.result.occupancy.occupied = {};
+  rec.result.surface = {};
+  const std::size_t triangles = rec.result.mesh.triangles.size();
+  rec.result.mesh = {};
+  if (entry_json) {
     nlohmann::json fj = RecordJson(rec);
     fj["triangles"] = triangles;
-    frames_json.push_back(fj);
+    *entry_json = fj.dump();
+  }
+  return rec;
+}
+
+void WriteCarveIndex(const CarveSessionPlan& plan, const std::vector<std::string>& entries, int frames_carved,
+                     int frames_flagged, bool complete) {
+  const VoxelGrid& grid = plan.models->grid;
+  nlohmann::json frames = nlohmann::json::array();
+  for (const std::string& e : entries) frames.push_back(nlohmann::json::parse(e));
+  nlohmann::json j;
+  j["format"] = "hullcap-hulls/1";
+  j["session"] = plan.session_dir;
+  j["complete"] = complete;
+  j["options"] = OptionsJson(plan.options);
+  j["grid"] = {{"origin", Vec(grid.origin)}, {"voxel_size", grid.voxel_size}, {"dims", {grid.dims.x(), grid.dims.y(), grid.dims.z()}}};
+  j["frames_carved"] = frames_carved;
+  j["frames_flagged"] = frames_flagged;
+  j["frames"] = std::move(frames);
+  WriteFileAtomically(plan.out_dir + "/carve.json", j.dump(1) + "\n");
+}
+
+SessionCarveResult CarveSession(const std::string& session_dir, const SessionCarveOptions& options,
+                                const std::function<void(int, int)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const CarveSessionPlan plan = PlanCarveSession(session_dir, options);
+  SessionCarveResult out;
+  out.out_dir = plan.out_dir;
+  WriteFileAtomically(out.out_dir + "/carve_options.json", CarveOptionsToJson(options));
+  std::vector<std::string> entries;
+  const int first = plan.first_frame, end = plan.end_frame, total = end - first;
+  for (int frame = first; frame < end; ++frame) {
+    std::string entry;
+    FrameCarveRecord rec = CarveSessionFrame(plan, frame, nullptr, &entry);
+    entries.push_back(std::move(entry));
     ++out.frames;
     out.flagged += rec.flagged;
     out.records.push_back(std::move(rec));
-    if ((frame - first) % 10 == 9) write_index(false);  // a crash keeps what was done
+    if ((frame - first) % 10 == 9) WriteCarveIndex(plan, entries, out.frames, out.flagged, false);  // a crash keeps what was done
     if (progress) progress(frame - first + 1, total);
   }
-  write_index(true);
+  WriteCarveIndex(plan, entries, out.frames, out.flagged, true);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

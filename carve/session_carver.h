@@ -11,6 +11,7 @@
 #include "carve/hull_accuracy.h"
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,5 +59,30 @@ SessionCarveResult CarveSession(const std::string& session_dir, const SessionCar
 
 // The options as JSON text (written as carve_options.json).
 std::string CarveOptionsToJson(const SessionCarveOptions& options);
+
+// The same work in parts, for a runner that spreads the frames over processes (docs/distributed.md):
+// CarveSession is PlanCarveSession, CarveSessionFrame per frame and WriteCarveIndex.
+struct CarveSessionModels;  // the rig, the voxel grid and the keyer's flags (session_carver.cpp)
+struct CarveSessionPlan {
+  std::string session_dir;     // as given
+  std::string out_dir;         // options.out_dir or <session>/hulls
+  SessionCarveOptions options;
+  int first_frame = 0, end_frame = 0;  // frames [first_frame, end_frame)
+  std::shared_ptr<const CarveSessionModels> models;
+};
+// Reads the session, its rig and silhouettes/keying.json. Throws InputError for an unreadable
+// session or keying.json, bad options, no silhouettes/ folder, or a first frame outside the session.
+// Creates the output folder (writes no file).
+CarveSessionPlan PlanCarveSession(const std::string& session_dir, const SessionCarveOptions& options);
+
+// One frame: reads its silhouettes, carves, writes its hull files (atomically) and lists them in
+// *files; compares with the ground truth when present. The record keeps the figures (the occupancy,
+// surface and mesh are released); *entry_json (optional) receives the frame's entry of carve.json.
+FrameCarveRecord CarveSessionFrame(const CarveSessionPlan& plan, int frame, std::vector<std::string>* files = nullptr,
+                                   std::string* entry_json = nullptr);
+
+// <out>/carve.json from the frames' entries (CarveSessionFrame's entry_json) in frame order.
+void WriteCarveIndex(const CarveSessionPlan& plan, const std::vector<std::string>& entries, int frames_carved,
+                     int frames_flagged, bool complete);
 
 }  // namespace hullcap

@@ -6,7 +6,6 @@
 #include "studio_app/distributed/fingerprint.h"
 
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -96,22 +95,15 @@ FrameCarveRecord CarveRecordFromJson(const std::string& json_text, const std::st
   return rec;
 }
 
-// One frame at a time: CarveSession over that frame alone, into a scratch folder of this process,
-// whose hull files are then renamed into the hull folder (each was complete in the scratch folder).
+// The plan (rig, grid, keyer flags) is read once per process; each frame is CarveSessionFrame, its
+// entry of carve.json the record.
 CarveStage MakeCarveStage(std::shared_ptr<const Session> session, const SessionCarveOptions& base) {
-  if (const std::string e = base.Check(); !e.empty()) throw InputError("carve options: " + e);
   const std::string dir = session->dir();
-  const std::string out = base.out_dir.empty() ? dir + "/hulls" : base.out_dir;
+  auto plan = std::make_shared<const CarveSessionPlan>(PlanCarveSession(dir, base));
+  const std::string out = plan->out_dir;
   const std::string options_json = CarveOptionsToJson(base);
-  if (!fs::is_directory(dir + "/silhouettes"))
-    throw InputError("session '" + dir + "' has no silhouettes/ folder: run 'hullcap key' first");
-  const int first = base.first_frame >= 0 ? base.first_frame : session->first_frame();
-  if (first < session->first_frame() || first >= session->end_frame())
-    throw InputError("first frame " + std::to_string(first) + " is outside the session's frames " +
-                     std::to_string(session->first_frame()) + ".." + std::to_string(session->end_frame() - 1));
-  const int end = base.frame_count > 0 ? std::min(session->end_frame(), first + base.frame_count) : session->end_frame();
   CarveStage stage;
-  for (int f = first; f < end; ++f) stage.frames.push_back(f);
+  for (int f = plan->first_frame; f < plan->end_frame; ++f) stage.frames.push_back(f);
   FrameTask& task = stage.task;
   task.stage = "carve";
   task.base_dir = dir;
@@ -129,70 +121,35 @@ CarveStage MakeCarveStage(std::shared_ptr<const Session> session, const SessionC
     fp.AddFile(dir + "/ground_truth/occupancy/" + FrameName(frame) + ".occ");
     return fp.Digest();
   };
-  task.run = [dir, out, base](int frame) {
-    const std::string scratch = out + "/.frame-" + FrameName(frame) + "-" + std::to_string(::getpid());
-    std::error_code ec;
-    fs::remove_all(scratch, ec);
-    SessionCarveOptions o = base;
-    o.first_frame = frame;
-    o.frame_count = 1;
-    o.out_dir = scratch;
-    CarveSession(dir, o);
-    const nlohmann::json index = nlohmann::json::parse(ReadFile(scratch + "/carve.json"));
-    const nlohmann::json& entry = index.at("frames").at(0);
+  task.run = [plan, dir](int frame) {
+    std::vector<std::string> files;
+    std::string entry;
+    const FrameCarveRecord rec = CarveSessionFrame(*plan, frame, &files, &entry);
     FrameOutcome outcome;
-    for (const auto& f : fs::directory_iterator(scratch)) {
-      const std::string name = f.path().filename().string();
-      if (name == "carve.json" || name == "carve_options.json") continue;
-      fs::rename(f.path(), out + "/" + name);
-      outcome.outputs.push_back(OutputPath(dir, out + "/" + name));
-    }
-    fs::remove_all(scratch, ec);
-    outcome.record_json = entry.dump();
-    if (entry.value("flagged", false)) {
+    for (const std::string& f : files) outcome.outputs.push_back(OutputPath(dir, f));
+    outcome.record_json = entry;
+    if (rec.flagged) {
       outcome.status = FrameStatus::kFlagged;
-      std::string why = entry.value("reason", "");
-      for (const auto& u : entry.value("unknown_cameras", nlohmann::json::array()))
-        why += (why.empty() ? "" : "; ") + u.value("camera", "?") + " silhouette " + u.value("why", "?");
+      std::string why = rec.result.reason;
+      for (const UnknownCamera& u : rec.unknown_cameras) why += (why.empty() ? "" : "; ") + u.camera + " silhouette " + u.why;
       outcome.message = "carve frame " + std::to_string(frame) + ": " + why;
     }
     return outcome;
   };
   auto result = stage.result;
-  task.finish = [session, dir, out, base, options_json, result](const std::vector<FrameRecord>& records) {
-    nlohmann::json frames = nlohmann::json::array();
+  task.finish = [plan, out, options_json, result](const std::vector<FrameRecord>& records) {
+    std::vector<std::string> entries;
     *result = SessionCarveResult();
     result->out_dir = out;
-    int carved = 0, flagged = 0;
     for (const FrameRecord& r : records) {
       if (r.status != FrameStatus::kOk && r.status != FrameStatus::kFlagged) continue;
-      frames.push_back(nlohmann::json::parse(r.record_json));
+      entries.push_back(r.record_json);
       result->records.push_back(CarveRecordFromJson(r.record_json, "carve frame " + std::to_string(r.frame)));
-      ++carved;
-      flagged += r.status == FrameStatus::kFlagged;
+      ++result->frames;
+      result->flagged += r.status == FrameStatus::kFlagged;
     }
-    result->frames = carved;
-    result->flagged = flagged;
-    const VoxelGrid grid = VoxelGrid::Over(session->rig().capture_volume, base.carve.voxel_size);
-    nlohmann::json j;  // the layout of CarveSession's carve.json
-    j["format"] = "hullcap-hulls/1";
-    j["session"] = dir;
-    j["complete"] = carved == int(records.size());
-    j["options"] = nlohmann::json::parse(options_json);
-    j["grid"] = {{"origin", {grid.origin.x(), grid.origin.y(), grid.origin.z()}},
-                 {"voxel_size", grid.voxel_size},
-                 {"dims", {grid.dims.x(), grid.dims.y(), grid.dims.z()}}};
-    j["frames_carved"] = carved;
-    j["frames_flagged"] = flagged;
-    j["frames"] = std::move(frames);
-    std::error_code ec;
-    fs::create_directories(out, ec);
     WriteFileAtomically(out + "/carve_options.json", options_json);
-    WriteFileAtomically(out + "/carve.json", j.dump(1) + "\n");
-    if (carved == int(records.size())) {  // scratch folders of processes killed mid-frame
-      for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec))
-        if (it->is_directory() && it->path().filename().string().rfind(".frame-", 0) == 0) fs::remove_all(it->path(), ec);
-    }
+    WriteCarveIndex(*plan, entries, result->frames, result->flagged, result->frames == int(records.size()));
   };
   return stage;
 }

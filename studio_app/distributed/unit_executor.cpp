@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -17,11 +18,18 @@ namespace {
 constexpr std::size_t kMaxProblems = 50;
 
 // "<name>.tmp-<digits>": rigs/atomic_file.h's temporary name.
+// "<name>.tmp-<pid>" (rigs/atomic_file.h), or "<name>.tmp-<pid>.<ext>" (writers that pick the format
+// by extension, such as the mesh writer).
 bool IsTemporaryName(const std::string& name) {
   const std::size_t p = name.rfind(".tmp-");
   if (p == std::string::npos || p + 5 >= name.size()) return false;
-  for (std::size_t i = p + 5; i < name.size(); ++i)
-    if (name[i] < '0' || name[i] > '9') return false;
+  std::size_t i = p + 5;
+  while (i < name.size() && name[i] >= '0' && name[i] <= '9') ++i;
+  if (i == p + 5) return false;
+  if (i == name.size()) return true;
+  if (name[i] != '.' || i + 1 == name.size()) return false;
+  for (std::size_t k = i + 1; k < name.size(); ++k)
+    if (!std::isalnum(static_cast<unsigned char>(name[k]))) return false;
   return true;
 }
 
