@@ -169,10 +169,14 @@ TEST_F(FrameRunnerTest, LeftoverTemporariesAreSweptAfterACompleteRun) {
   WriteFileAtomically(Out("000005.bin.tmp-4242"), std::string("half"));
   WriteFileAtomically(Out("frame_records/000005.json.tmp-77"), std::string("half"));
   WriteFileAtomically(Out("notes.tmp-x"), std::string("not ours"));
+  WriteFileAtomically(Out(".000005.tmp-4242.ply"), std::string("half"));  // the mesh writer's form
+  WriteFileAtomically(Out("notes.tmp-12.ply~"), std::string("not ours"));
   Run();
   EXPECT_FALSE(fs::exists(Out("000005.bin.tmp-4242")));
   EXPECT_FALSE(fs::exists(Out("frame_records/000005.json.tmp-77")));
   EXPECT_TRUE(fs::exists(Out("notes.tmp-x")));
+  EXPECT_FALSE(fs::exists(Out(".000005.tmp-4242.ply")));
+  EXPECT_TRUE(fs::exists(Out("notes.tmp-12.ply~")));
 }
 
 TEST_F(FrameRunnerTest, BadOptionsAndTasksAreRejected) {
