@@ -140,16 +140,19 @@ TEST_F(CommandsMpiTest, KeyAloneWritesWhatKeySessionWritesAndThreeRanksTheSame) 
   ExpectSameFiles(Snapshot(s + "/silhouettes"), alone, "rerun");
 }
 
-// Down the pipeline: a rerun of key rewrites keying.json but changes no frame's keying, so carve
-// reuses every frame; keying one frame again (its mask was deleted) recomputes that frame's hull only.
+// Down the pipeline: a rerun of key (here the batch's key stage, which is the command's) rewrites
+// keying.json but changes no frame's keying, so carve reuses every frame; keying one frame again (its mask was deleted) recomputes that frame's hull only.
 TEST_F(CommandsMpiTest, KeyAgainRecarvesOnlyTheFramesWhoseSilhouettesChanged) {
   const std::string s = SimulatedSession(4);
   ASSERT_EQ(Run(0, {"key", s, "--quiet"}), 0) << Log();
   const Files alone = Snapshot(s + "/silhouettes");
   ASSERT_EQ(Run(0, {"carve", s, "--voxel", "0.05"}), 0) << Log();
-  ASSERT_EQ(Run(0, {"key", s, "--quiet"}), 0) << Log();
-  EXPECT_EQ(Snapshot(s + "/silhouettes"), alone);
+  // The batch's key stage is the command's: it finds the command's frames valid.
   std::string before = Log();
+  ASSERT_EQ(Run(0, {"batch", s, "--stages", "key", "--quiet"}), 0) << Log();
+  EXPECT_NE(Log().find("key: 4 frames, 0 computed, 4 valid from an earlier run", before.size()), std::string::npos) << Log();
+  EXPECT_EQ(Snapshot(s + "/silhouettes"), alone) << "keying.json rewritten with the same bytes";
+  before = Log();
   ASSERT_EQ(Run(0, {"carve", s, "--voxel", "0.05"}), 0) << Log();
   EXPECT_NE(Log().find("carve: 4 frames, 0 computed, 4 valid from an earlier run", before.size()), std::string::npos) << Log();
   fs::remove(s + "/silhouettes/cam01/000002.png");
