@@ -2,6 +2,8 @@
 // session with ground truth (docs/simulator.md).
 #include "studio_app/commands.h"
 
+#include "studio_app/app_progress.h"
+
 #include "rigs/atomic_file.h"
 #include "rigs/input_error.h"
 #include "rigs/ring_rig.h"
@@ -38,14 +40,6 @@ struct SimulateCommand {
   double truth_voxel = 0.01;
   double mesh_cell = 0.0;
 };
-
-void ProgressBar(int done, int total) {
-  const int width = 40, filled = total > 0 ? done * width / total : width;
-  std::fprintf(stderr, "\r  [%.*s%.*s] %d/%d framesets", filled, "########################################",
-               width - filled, "                                        ", done, total);
-  if (done == total) std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-}
 
 // A session folder is written fresh: stale frames of an earlier, longer run would survive otherwise.
 void PrepareFolder(const SimulateCommand& c) {
@@ -97,7 +91,9 @@ void Run(const SimulateCommand& c) {
   std::cout << "simulating '" << c.motion << "': " << frames << " frames, " << o.rig.CameraCount() << " cameras "
             << o.rig.cameras[0].width << "x" << o.rig.cameras[0].height << ", performer " << o.performer.height
             << " m, build " << o.performer.build << ", clothing " << sim::ClothingName(o.performer.clothing) << "\n";
-  const sim::SimulateResult r = sim::Simulate(o, ProgressBar);
+  ProgressBar bar("framesets");
+  const sim::SimulateResult r = sim::Simulate(o, [&bar](int done, int total) { bar.Update(done, total); });
+  bar.Finish();
 
   nlohmann::json used;
   used["command"] = "simulate";
