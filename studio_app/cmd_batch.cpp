@@ -73,7 +73,7 @@ const std::map<std::string, StageFactory>& Stages() {
        [](std::shared_ptr<const Session> s, const BatchArgs& a) {
          keying::KeySessionOptions o = a.key;
          if (a.key_no_auto_tune) o.auto_tune = false;
-         distributed::KeyStage k = distributed::MakeKeyStage(std::move(s), o);
+         distributed::KeyStage k = distributed::MakeKeyStage(std::move(s), o, nullptr, distributed::ApplyRunFlags(a.run));
          return distributed::TaskFrames{k.task, k.frames};
        }},
 #endif

@@ -106,7 +106,7 @@ void AddKeyCommand(CLI::App& app) {
       bar_shown = false;
       std::fprintf(stderr, "warning: %s\n", w.c_str());
     };
-    const distributed::KeyStage stage = distributed::MakeKeyStage(session, o, warn);
+    const distributed::KeyStage stage = distributed::MakeKeyStage(session, o, warn, ro);
     if (coordinator)
       for (const std::string& w : stage.plan->warnings) warn(w);
     const int cams = int(stage.plan->cameras.size());

@@ -102,7 +102,8 @@ std::string KeySessionResult::Summary() const {
   return s;
 }
 
-CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeySessionOptions& options) {
+CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeySessionOptions& options,
+                                  CleanPlateStats* stats_out) {
   const Camera& cam = session.rig().cameras.at(camera);
   CameraModelBuild out;
   std::vector<cv::Mat> plates;
@@ -136,6 +137,7 @@ CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeyS
   CleanPlateStats stats = ComputeCleanPlateStats(cam.name, cam.width, cam.height, plates);
   stats.warnings.insert(stats.warnings.begin(), plate_warnings.begin(), plate_warnings.end());
   out.model = KeyerModel::Build(cam.name, cam.width, cam.height, stats, settings);
+  if (stats_out) *stats_out = std::move(stats);
   return out;
 }
 
@@ -149,7 +151,8 @@ bool KeySessionPlan::IsPreviewFrame(int frame) const {
   return std::binary_search(preview_frames.begin(), preview_frames.end(), frame);
 }
 
-KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& options) {
+KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& options,
+                              const CameraModelProvider& build_models) {
   const std::string err = options.Check();
   if (!err.empty()) throw InputError(err);
   const Rig& rig = session.rig();
@@ -183,9 +186,16 @@ KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& o
   }
   // Models, one per camera (reading the clean plates dominates; cameras in parallel). Each model is a
   // function of its camera's files alone, whatever the number of threads.
-  plan.builds.resize(plan.cameras.size());
-  tbb::parallel_for(std::size_t(0), plan.cameras.size(),
-                    [&](std::size_t i) { plan.builds[i] = BuildCameraModel(session, plan.cameras[i], options); });
+  if (build_models) {
+    plan.builds = build_models(plan.cameras);
+    if (plan.builds.size() != plan.cameras.size())
+      throw InputError("keyer models: " + std::to_string(plan.builds.size()) + " built for " +
+                       std::to_string(plan.cameras.size()) + " cameras");
+  } else {
+    plan.builds.resize(plan.cameras.size());
+    tbb::parallel_for(std::size_t(0), plan.cameras.size(),
+                      [&](std::size_t i) { plan.builds[i] = BuildCameraModel(session, plan.cameras[i], options); });
+  }
   for (const CameraModelBuild& b : plan.builds) {
     for (const std::string& w : b.model.warnings()) plan.warnings.push_back(w);
     if (options.preview_count > 0 || options.preview_every > 0)

@@ -93,7 +93,12 @@ struct KeySessionPlan {
 };
 // Throws InputError for bad options, an unknown camera, a first frame outside the session, or an
 // output folder that cannot be created (it creates the camera and preview folders).
-KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& options);
+// build_models, when given, provides the models of the plan's cameras (rig indices, in order; one
+// build each) instead of BuildCameraModel in parallel: a distributed run builds each camera's model in
+// one rank and shares it (camera_model_wire.h). It must return what BuildCameraModel would.
+using CameraModelProvider = std::function<std::vector<CameraModelBuild>(const std::vector<int>& cameras)>;
+KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& options,
+                              const CameraModelProvider& build_models = nullptr);
 
 // One camera of one keyed frame.
 struct KeyedCameraFrame {
@@ -127,6 +132,8 @@ KeySessionResult FinishKeySession(const Session& session, const KeySessionPlan& 
 
 // Builds the per-camera model (CameraModelBuild above) from a session's clean plate (chroma-only
 // with a warning when it has none), auto-tuned with `tune_frames` frames when `auto_tune`.
-CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeySessionOptions& options);
+// stats_out, when given, receives the clean-plate statistics the model was built from.
+CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeySessionOptions& options,
+                                  CleanPlateStats* stats_out = nullptr);
 
 }  // namespace hullcap::keying

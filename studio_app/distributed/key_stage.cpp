@@ -1,9 +1,16 @@
 #include "studio_app/distributed/key_stage.h"
 
+#include "capture/keying/camera_model_wire.h"
 #include "capture/keying/key_frame.h"
+#include "rigs/session.h"
 #include "studio_app/distributed/fingerprint.h"
+#include "studio_app/distributed/shared_work.h"
+
+#include <tbb/parallel_for.h>
 
 #include <filesystem>
+#include <map>
+#include <mutex>
 
 namespace hullcap::distributed {
 
@@ -26,12 +33,51 @@ std::string PlanDigest(const Session& session, const keying::KeySessionPlan& pla
   }
   return fp.Digest();
 }
+
+// The plan's models built once for the whole job: each rank builds its share of the cameras and
+// every rank decodes the others' (KeyerModel::Build from the shared statistics, milliseconds).
+keying::CameraModelProvider SharedModels(std::shared_ptr<const Session> session,
+                                         const keying::KeySessionOptions& options, const RunOptions& run) {
+  return [session, options, run](const std::vector<int>& cameras) {
+    std::map<int, keying::CameraModelBuild> built_here;
+    std::mutex mu;
+    const std::vector<std::string> bytes = BuildOnceAndShare(
+        int(cameras.size()),
+        [&](const std::vector<int>& items) {
+          std::vector<std::string> out(items.size());
+          tbb::parallel_for(std::size_t(0), items.size(), [&](std::size_t k) {
+            const int camera = cameras[std::size_t(items[k])];
+            keying::CleanPlateStats stats;
+            keying::CameraModelBuild b = keying::BuildCameraModel(*session, camera, options, &stats);
+            out[k] = keying::EncodeCameraModel(camera, b, stats);
+            std::lock_guard<std::mutex> lock(mu);
+            built_here[items[k]] = std::move(b);
+          });
+          return out;
+        },
+        run);
+    std::vector<keying::CameraModelBuild> builds(cameras.size());
+    tbb::parallel_for(std::size_t(0), cameras.size(), [&](std::size_t i) {
+      const auto it = built_here.find(int(i));
+      if (it != built_here.end()) {
+        builds[i] = it->second;
+        return;
+      }
+      const std::string& name = session->rig().cameras.at(std::size_t(cameras[i])).name;
+      builds[i] = keying::DecodeCameraModel(*session, cameras[i], bytes[i], "the keyer model of camera " + name +
+                                                                                " received from another rank");
+    });
+    return builds;
+  };
+}
 }  // namespace
 
 KeyStage MakeKeyStage(std::shared_ptr<const Session> session, const keying::KeySessionOptions& options,
-                      std::function<void(const std::string&)> warning) {
+                      std::function<void(const std::string&)> warning, const RunOptions& run) {
   KeyStage stage;
-  auto plan = std::make_shared<const keying::KeySessionPlan>(keying::PlanKeySession(*session, options));
+  keying::CameraModelProvider models;
+  if (UsesMpi(run)) models = SharedModels(session, options, run);
+  auto plan = std::make_shared<const keying::KeySessionPlan>(keying::PlanKeySession(*session, options, models));
   stage.plan = plan;
   stage.frames = plan->Frames();
   const std::string dir = session->dir();

@@ -6,6 +6,7 @@
 
 #include "capture/keying/key_session.h"
 #include "rigs/session.h"
+#include "studio_app/distributed/frame_runner.h"
 #include "studio_app/distributed/frame_task.h"
 
 #include <functional>
@@ -25,8 +26,12 @@ struct KeyStage {
 
 // Builds the plan (the per-camera models: PlanKeySession) and the task. warning receives the
 // sentences of the frames this process keys (serialised); the plan's own warnings are in plan->warnings.
-// Throws InputError as PlanKeySession does.
+// When `run` makes RunFrames use MPI, every rank must call this with the same arguments: each camera's
+// model is then built once, by one rank (cameras dealt out in turn, BuildOnceAndShare), and sent to
+// the others (camera_model_wire.h), so the set-up no longer costs every rank the whole build; the
+// models, and so every output byte, are the same as one process builds. Alone it builds every model
+// here as PlanKeySession does. Throws InputError as PlanKeySession does (on every rank).
 KeyStage MakeKeyStage(std::shared_ptr<const Session> session, const keying::KeySessionOptions& options,
-                      std::function<void(const std::string&)> warning = nullptr);
+                      std::function<void(const std::string&)> warning = nullptr, const RunOptions& run = {});
 
 }  // namespace hullcap::distributed

@@ -9,6 +9,8 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <atomic>
 #include <cstdlib>
 #include <deque>
@@ -353,6 +355,84 @@ RunSummary RunProtected(const std::vector<TaskFrames>& tasks, const RunOptions& 
   return summary;
 }
 }  // namespace
+
+namespace {
+// Appends a length-prefixed string (64-bit length: a camera's statistics are megabytes).
+void PutBytes(std::string* out, const std::string& bytes) {
+  const std::uint64_t n = bytes.size();
+  out->append(reinterpret_cast<const char*>(&n), sizeof n);
+  out->append(bytes);
+}
+std::string GetBytes(const std::string& in, std::size_t* pos) {
+  std::uint64_t n = 0;
+  if (in.size() - *pos < sizeof n) throw std::runtime_error("shared work: bytes cut short");
+  std::memcpy(&n, in.data() + *pos, sizeof n);
+  *pos += sizeof n;
+  if (in.size() - *pos < n) throw std::runtime_error("shared work: bytes cut short");
+  std::string s = in.substr(*pos, std::size_t(n));
+  *pos += std::size_t(n);
+  return s;
+}
+
+// Rank `root`'s bytes to every rank, in pieces (MPI counts are ints), each broadcast polled with sleeps.
+std::string BroadcastLarge(const std::string& mine, int root, int rank, MPI_Comm comm) {
+  std::uint64_t n = rank == root ? mine.size() : 0;
+  MPI_Request req;
+  MPI_Ibcast(&n, 1, MPI_UINT64_T, root, comm, &req);
+  WaitPolitely(&req);
+  std::string out = rank == root ? mine : std::string(std::size_t(n), '\0');
+  constexpr std::uint64_t kPiece = std::uint64_t(1) << 26;  // 64 MiB
+  for (std::uint64_t at = 0; at < n; at += kPiece) {
+    const int len = int(std::min(kPiece, n - at));
+    MPI_Ibcast(out.data() + at, len, MPI_BYTE, root, comm, &req);
+    WaitPolitely(&req);
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> BuildOnceAndShareWithMpi(int count, const ItemBuilder& build, const RunOptions& options) {
+  EnsureMpi();
+  MPI_Comm comm = MPI_COMM_WORLD;
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  std::vector<int> mine;
+  for (int i = rank; i < count; i += size) mine.push_back(i);
+  // This rank's share: status byte ('1' built, '0' failed), then per item its bytes, or the sentence.
+  std::string encoded;
+  if (!mine.empty()) {
+    try {
+      const int threads =
+          options.threads_per_rank > 0 ? options.threads_per_rank : ThreadsPerRank(RanksOnThisNode(comm, rank));
+      ThreadLimit limit(threads);
+      const std::vector<std::string> built = build(mine);
+      if (built.size() != mine.size())
+        throw InputError("shared work: " + std::to_string(built.size()) + " results for " +
+                         std::to_string(mine.size()) + " items");
+      encoded = "1";
+      for (const std::string& b : built) PutBytes(&encoded, b);
+    } catch (const std::exception& e) {
+      encoded = "0";
+      PutBytes(&encoded, e.what());
+    }
+  }
+  std::vector<std::string> items(static_cast<std::size_t>(count));
+  std::string first_error;
+  int first_error_item = count;
+  for (int root = 0; root < size && root < count; ++root) {
+    const std::string bytes = BroadcastLarge(encoded, root, rank, comm);
+    std::size_t pos = 1;
+    if (bytes.empty()) throw std::runtime_error("shared work: rank " + std::to_string(root) + " sent nothing");
+    if (bytes[0] == '0') {
+      if (root < first_error_item) first_error_item = root, first_error = GetBytes(bytes, &pos);
+      continue;
+    }
+    for (int i = root; i < count; i += size) items[std::size_t(i)] = GetBytes(bytes, &pos);
+  }
+  if (!first_error.empty()) throw InputError(first_error);
+  return items;
+}
 
 RunSummary RunFrameTasksWithMpi(const std::vector<TaskFrames>& tasks, const RunOptions& options) {
   EnsureMpi();

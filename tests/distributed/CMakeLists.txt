@@ -40,3 +40,9 @@ if(HULLCAP_WITH_MPI AND TARGET hullcap AND TARGET hullcap_keying AND TARGET hull
   target_compile_definitions(distributed_commands_mpi_test PRIVATE
     HULLCAP_MPIEXEC="${MPIEXEC_EXECUTABLE}" HULLCAP_EXE="$<TARGET_FILE:hullcap>")
 endif()
+if(TARGET hullcap_keying)
+  # Keyer models built once and shared between ranks: the encoding round trip and the plan it gives.
+  hullcap_add_test(distributed_key_models_test SOURCES key_models_test.cpp
+    DEPS hullcap_distributed hullcap_keying hullcap_rigs opencv_core opencv_imgproc opencv_imgcodecs
+    LABELS distributed)
+endif()
