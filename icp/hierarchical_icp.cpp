@@ -316,6 +316,7 @@ std::string FrameFitOptions::Check() const {
   if (root_yaw_candidates < 1) return "'root_yaw_candidates' must be at least 1.";
   if (root_hypotheses < 1) return "'root_hypotheses' must be at least 1.";
   if (root_ranking_iterations < 1) return "'root_ranking_iterations' must be at least 1.";
+  if (root_trunk_segments < 0) return "'root_trunk_segments' must be >= 0.";
   if (!(data_spacing > 0)) return "'data_spacing' must be positive.";
   if (!(claim_distance > 0)) return "'claim_distance' must be positive.";
   if (!(claim_normal_dot >= -1 && claim_normal_dot <= 1)) return "'claim_normal_dot' must be in [-1, 1].";
@@ -425,7 +426,41 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
     h.score = r.inlier_ratio + body_score(h.world_from_root) - r.rms;  // rms in metres: a tie-breaker
     return h;
   };
-  for (const Hypothesis& s : starts) fitted.push_back(fit_root(s, ranking));
+  // The trunk: the root and the chain of joints above it (lower torso, abdomen, chest), rigid in the
+  // neutral pose. A pelvis alone is a short, round piece that slides along thighs merged with it (a
+  // squat); the trunk's length and its chest fix where the pelvis sits and which way it faces.
+  std::vector<int> trunk = {0};
+  for (int j = 0; int(trunk.size()) <= options.root_trunk_segments;) {
+    int up_child = -1;
+    double best_up = 0;
+    for (int c : km.children(j)) {
+      const double u = (neutral_world[c].translation() - neutral_world[j].translation()).dot(model.up());
+      if (u > best_up) best_up = u, up_child = c;
+    }
+    if (up_child < 0) break;
+    trunk.push_back(up_child);
+    j = up_child;
+  }
+  auto rank_root = [&](const Hypothesis& s) {
+    if (trunk.size() < 2) return fit_root(s, ranking);
+    IcpBody body;
+    const Eigen::Isometry3d motion = s.world_from_root * neutral_world[0].inverse(Eigen::Isometry);
+    for (int j : trunk) {
+      body.parts.push_back(&model.segment(j));
+      body.world_from_part.push_back(motion * neutral_world[j]);
+    }
+    const BodyFitResult r = FitBody(body, IcpMotion::kFree, Eigen::Vector3d::Zero(), free_view, ranking);
+    Hypothesis trunk_fit = s;
+    trunk_fit.world_from_root = r.delta * s.world_from_root;
+    // Then the root alone from there (the spine need not be straight), ranked as before.
+    return fit_root(trunk_fit, ranking);
+  };
+  // Both ways from every start: the rigid trunk can miss when the spine is bent far, the root alone
+  // when it is merged with the thighs; the ranking below picks between them.
+  for (const Hypothesis& s : starts) {
+    fitted.push_back(fit_root(s, ranking));
+    if (trunk.size() > 1) fitted.push_back(rank_root(s));
+  }
   // Best first; the start pose's hypothesis leads when it fits as well as any.
   std::vector<int> order(fitted.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = int(i);
@@ -533,6 +568,7 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
             h.world_from_root.linear() = R * AxisRotation(1, pitch_deg * kPi / 180);
             h.world_from_root.translation() = b.world_from_root.translation() - down * model.up() + behind * back;
             wide.push_back(fit_root(h, ranking));
+            if (trunk.size() > 1) wide.push_back(rank_root(h));
           }
     }
     extra_starts = int(wide.size());

@@ -3,7 +3,8 @@
 // docs/icp.md).
 //
 //  1. The root (lower torso) is fitted with free 6-DOF ICP, from several orientations about the
-//     vertical (or from a given start pose); the best few hypotheses are carried on.
+//     vertical (or from a given start pose), each start alone and also by way of the rigid trunk
+//     (lower torso, abdomen, chest); the best few hypotheses are carried on.
 //  2. Every other segment, parents before children, is fitted by ICP that only rotates it about its
 //     joint centre, which the parent's fit has fixed. Data points a fitted segment explains are
 //     removed before the segments after it are fitted, so a child never lands on its parent's points.
@@ -56,6 +57,10 @@ struct FrameFitOptions {
   }();
   int root_yaw_candidates = 8;   // root starting orientations about the vertical (360 / n apart), >= 1
   int root_ranking_iterations = 10;  // ICP iterations per root start to rank the starts, >= 1
+  // Each root start is ranked twice: fitted as the root alone, and fitted first as the trunk (the
+  // root and this many joints above it, rigid in the neutral pose) and then as the root alone.
+  // >= 0; 0 = the root alone (as in the paper).
+  int root_trunk_segments = 2;
   // Root fits carried through the whole hierarchy (the best, then ones turned > 90 degrees from it);
   // the best of them is refined. >= 1; more are tried on recovery.
   int root_hypotheses = 2;

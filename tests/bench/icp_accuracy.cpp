@@ -2,12 +2,15 @@
 // ICP against the simulator's ground truth, per segment and motion, beside a plain per-segment rigid
 // ICP with PCL. Not a unit test (minutes of work); docs/icp.md lists the figures and the commands.
 //
-//   icp_accuracy --scan <scan session> [--scan-frame F] [--template T] [--paper] [--track] [--pcl] <sessions...>
+//   icp_accuracy --scan <scan session> [--scan-frame F] [--template T] [--paper] [--track] [--pcl]
+//                [--per-frame] [--skip-gt] <sessions...>
 //
 // --scan builds the ground-truth template (true joint centres of the scan pose, the scan's carved
 // hull surface labelled by the skin's true vertex labels); --template also tracks with a template
 // file (e.g. from hullcap scan); --paper adds the hierarchy without the articulated refinement;
-// --track adds tracking mode (each frame from the previous one's pose).
+// --track adds tracking mode (each frame from the previous one's pose); --per-frame lists every frame
+// that is not ok or has a segment off by more than 10 degrees (its root and pelvis errors, the
+// segments off, the reason); --skip-gt runs the --template template only.
 #include "icp/hierarchical_icp.h"
 #include "icp/icp_model.h"
 #include "icp/pcl_baseline.h"
@@ -22,6 +25,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -63,6 +67,49 @@ struct Run {
   int ok = 0, poor = 0, failed = 0;
 };
 
+bool g_per_frame = false;  // --per-frame: one line per frame that is not ok or is off by > 10 degrees
+
+// Per-frame figures against the truth: status, figures, root error and the segments off by > 10 degrees.
+void PrintFrames(const std::string& method, const KinematicModel& km, const std::vector<TrackedFrame>& out,
+                 const TruthJoints& truth) {
+  if (!g_per_frame) return;
+  std::printf("\nper frame, %s (not ok, or a segment off by more than 10 degrees)\n", method.c_str());
+  for (const TrackedFrame& t : out) {
+    TrackedFrame copy = t;
+    if (copy.fit.status == FitStatus::kFailed) copy.fit.status = FitStatus::kPoor;
+    const TrackingAccuracy a = CompareWithTruth(km, {copy}, truth);
+    std::string bad;
+    for (const SegmentAccuracy& s : a.segments)
+      if (s.frames && s.direction_max_deg > 10) {
+        char b[64];
+        std::snprintf(b, sizeof b, " %s %.0f", s.label.c_str(), s.direction_max_deg);
+        bad += b;
+      }
+    if (t.fit.status == FitStatus::kOk && bad.empty()) continue;
+    double root_cm = -1;
+    const auto it = truth.find(t.frame);
+    if (it != truth.end() && it->second.count(km.name(0)) && !t.fit.world_from_joint.empty())
+      root_cm = 100 * (t.fit.world_from_joint[0].translation() - it->second.at(km.name(0))).norm();
+    // The pelvis: its up (Hips -> Spine) and its across (right hip -> left hip) against the truth.
+    double up_deg = -1, across_deg = -1;
+    if (it != truth.end() && !t.fit.world_from_joint.empty()) {
+      const auto& tj = it->second;
+      auto pos = [&](const char* n) { return t.fit.world_from_joint[km.Find(n)].translation(); };
+      auto angle = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 57.29577951308232;
+      };
+      if (tj.count("Spine") && tj.count("LeftUpLeg") && tj.count("RightUpLeg")) {
+        up_deg = angle(pos("Spine") - pos("Hips"), tj.at("Spine") - tj.at("Hips"));
+        across_deg = angle(pos("LeftUpLeg") - pos("RightUpLeg"), tj.at("LeftUpLeg") - tj.at("RightUpLeg"));
+      }
+    }
+    std::printf("  %4d %-6s in %.2f ex %.2f root %.1f cm up %.0f across %.0f joints %.1f cm%s |%s | %s\n", t.frame,
+                ToString(t.fit.status), t.fit.inlier_ratio, t.fit.data_explained, root_cm, up_deg, across_deg,
+                a.joint_centre_mean_cm,
+                t.fit.recovered ? " rec" : "", bad.c_str(), t.fit.reason.c_str());
+  }
+}
+
 Run TrackAll(const std::string& method, const IcpModel& model, const Frames& f, const FrameFitOptions& o,
              const TruthJoints& truth) {
   std::vector<TrackedFrame> out(f.index.size());
@@ -82,6 +129,7 @@ Run TrackAll(const std::string& method, const IcpModel& model, const Frames& f, 
   }
   r.acc = CompareWithTruth(model.kinematics(), out, truth);
   r.acc_ok = CompareWithTruth(model.kinematics(), out, truth, false);
+  PrintFrames(method, model.kinematics(), out, truth);
   return r;
 }
 
@@ -106,6 +154,7 @@ Run TrackSequential(const std::string& method, const IcpModel& model, const Fram
   }
   r.acc = CompareWithTruth(model.kinematics(), out, truth);
   r.acc_ok = CompareWithTruth(model.kinematics(), out, truth, false);
+  PrintFrames(method, model.kinematics(), out, truth);
   return r;
 }
 
@@ -170,7 +219,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Tracking accuracy of the hierarchical ICP on simulated sessions"};
   std::string scan, template_path;
   int scan_frame = 1, threads = 2;
-  bool paper = false, pcl = false, track = false;
+  bool paper = false, pcl = false, track = false, skip_gt = false;
   std::vector<std::string> sessions;
   app.add_option("--scan", scan, "Scan session (simulated) for the ground-truth template")->required();
   app.add_option("--scan-frame", scan_frame, "Frame of the scan session")->capture_default_str();
@@ -179,6 +228,8 @@ int main(int argc, char** argv) {
   app.add_flag("--paper", paper, "Also the hierarchy alone (no articulated refinement)");
   app.add_flag("--pcl", pcl, "Also the PCL per-segment rigid ICP baseline");
   app.add_flag("--track", track, "Also tracking mode (each frame from the previous frame's pose; one thread)");
+  app.add_flag("--per-frame", g_per_frame, "Print the frames that are not ok or are off by more than 10 degrees");
+  app.add_flag("--skip-gt", skip_gt, "Only the --template run (needs --template)");
   app.add_option("sessions", sessions, "Performance sessions (simulated, carved)")->required();
   CLI11_PARSE(app, argc, argv);
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
@@ -206,13 +257,16 @@ int main(int argc, char** argv) {
       const TruthJoints truth = LoadTruthJoints((fs::path(session) / "ground_truth" / "joints.csv").string());
       std::vector<Run> runs;
       FrameFitOptions o;
-      runs.push_back(TrackAll("hierarchical ICP, GT template", gt_model, f, o, truth));
+      if (!skip_gt || !built) runs.push_back(TrackAll("hierarchical ICP, GT template", gt_model, f, o, truth));
       if (paper) {
         FrameFitOptions p = o;
         p.refine.iterations = 0;
         runs.push_back(TrackAll("hierarchy only (paper), GT template", gt_model, f, p, truth));
       }
-      if (track) runs.push_back(TrackSequential("tracking mode (from previous), GT template", gt_model, f, o, truth));
+      if (track && (!skip_gt || !built))
+        runs.push_back(TrackSequential("tracking mode (from previous), GT template", gt_model, f, o, truth));
+      if (track && skip_gt && built)
+        runs.push_back(TrackSequential("tracking mode (from previous), builder template", *built, f, o, truth));
       if (built) runs.push_back(TrackAll("hierarchical ICP, builder template", *built, f, o, truth));
       if (pcl) {
         // Start: the neutral template on the data's centroid (as the hierarchy's root starts), and on the

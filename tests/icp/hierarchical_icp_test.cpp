@@ -104,6 +104,50 @@ TEST_F(HierarchicalIcpTest, FlagsFramesThatCannotBeFitted) {
   EXPECT_FALSE(cut.reason.empty());
 }
 
+// A deep squat: the pelvis lowered 35 cm, pushed back and tipped forward 30 degrees, the thighs near
+// horizontal and merged with the belly, the shins forward, the arms reaching forward. A pelvis fitted
+// on its own slides along the thighs or turns round; started as the whole trunk it stays put. Every
+// segment's direction within 3 degrees, every joint centre within 2 cm, flagged ok.
+TEST_F(HierarchicalIcpTest, RecoversADeepSquat) {
+  const KinematicModel& m = body_->model;
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  BodyPose squat = NeutralPose(m);
+  const Eigen::Vector3d forward = ForwardKinematics(m, squat)[0].linear().col(0);
+  squat.root_position += Eigen::Vector3d(0, 0, -0.35) - 0.1 * forward;
+  squat.angles[m.Find("Hips")][1] = 30 * kDeg;   // ZYX: the Y angle tips the pelvis forward
+  squat.angles[m.Find("Spine")][1] = 18 * kDeg;
+  squat.angles[m.Find("Chest")][1] = 10 * kDeg;
+  squat.angles[m.Find("Neck")][1] = -25 * kDeg;
+  for (const char* side : {"Left", "Right"}) {
+    const std::string s = side;
+    squat.angles[m.Find(s + "UpLeg")][0] = 105 * kDeg;  // YXZ: flexion first
+    squat.angles[m.Find(s + "Leg")][0] = -107 * kDeg;
+    squat.angles[m.Find(s + "Arm")][1] = 55 * kDeg;
+    squat.angles[m.Find(s + "ForeArm")][0] = 12 * kDeg;
+  }
+  ASSERT_TRUE(WithinLimits(m, squat, 1e-9));
+  const TemplateSurface data = SampleSyntheticSurface(*body_, squat, 0.01, 4242);
+  const auto wt = ForwardKinematics(m, squat);
+  const FrameFit fit = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{});
+  EXPECT_EQ(fit.status, FitStatus::kOk) << fit.Summary();
+  double worst_dir = 0, worst_cm = 0;
+  for (int i = 0; i < m.JointCount(); ++i) {
+    const double dir = std::acos(std::min(1.0, BoneDirectionWorld(fit.world_from_joint, i).dot(BoneDirectionWorld(wt, i)))) * kRadToDeg;
+    const double cm = 100 * (fit.world_from_joint[i].translation() - wt[i].translation()).norm();
+    EXPECT_LT(dir, 3.0) << m.name(i);
+    EXPECT_LT(cm, 2.0) << m.name(i);
+    worst_dir = std::max(worst_dir, dir);
+    worst_cm = std::max(worst_cm, cm);
+  }
+  std::printf("squat: worst direction %.2f deg, worst joint centre %.2f cm, %s\n", worst_dir, worst_cm,
+              fit.Summary().c_str());
+  FrameFitOptions pelvis_alone;
+  pelvis_alone.root_trunk_segments = 0;
+  const FrameFit alone = FitFrame(*model_, data.positions, data.normals, pelvis_alone);
+  std::printf("squat, root ranked on the pelvis alone: root %.1f cm off, %s\n",
+              100 * (alone.world_from_joint[0].translation() - wt[0].translation()).norm(), alone.Summary().c_str());
+}
+
 TEST_F(HierarchicalIcpTest, OptionsNameTheWrongField) {
   FrameFitOptions o;
   EXPECT_EQ(o.Check(), "");
@@ -112,6 +156,9 @@ TEST_F(HierarchicalIcpTest, OptionsNameTheWrongField) {
   o = FrameFitOptions{};
   o.failed_inlier_ratio = 0.9;
   EXPECT_NE(o.Check().find("failed_inlier_ratio"), std::string::npos);
+  o = FrameFitOptions{};
+  o.root_trunk_segments = -1;
+  EXPECT_NE(o.Check().find("root_trunk_segments"), std::string::npos);
   EXPECT_THROW(FitFrame(*model_, {}, {}, o), InputError);
 }
 
