@@ -72,6 +72,7 @@ void BM_FitFrame(benchmark::State& state) {
   const Scene& s = GetScene();
   FrameFitOptions o;
   o.refine.iterations = int(state.range(0));
+  o.root_trunk_segments = int(state.range(1));
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   std::size_t i = 0;
   double inliers = 0;
@@ -83,9 +84,11 @@ void BM_FitFrame(benchmark::State& state) {
   }
   state.counters["hull_points"] = s.mean_points;
   state.counters["inlier_ratio"] = inliers / std::max<std::size_t>(1, i);
-  state.SetLabel(o.refine.iterations ? "hierarchy + refinement" : "hierarchy only (paper)");
+  state.SetLabel(std::string(o.refine.iterations ? "hierarchy + refinement" : "hierarchy only (paper)") +
+                 (o.root_trunk_segments ? ", root starts also by the trunk" : ", root starts by the root alone"));
 }
-BENCHMARK(BM_FitFrame)->Arg(8)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: refinement iterations, root_trunk_segments.
+BENCHMARK(BM_FitFrame)->Args({8, 2})->Args({0, 2})->Args({8, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FitFramesParallel(benchmark::State& state) {
   const Scene& s = GetScene();
