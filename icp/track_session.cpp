@@ -80,6 +80,7 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
               {"root_yaw_candidates", f.root_yaw_candidates},
               {"root_ranking_iterations", f.root_ranking_iterations},
               {"root_hypotheses", f.root_hypotheses},
+              {"root_trunk_segments", f.root_trunk_segments},
               {"data_spacing", f.data_spacing},
               {"claim_distance", f.claim_distance},
               {"claim_normal_dot", f.claim_normal_dot},
