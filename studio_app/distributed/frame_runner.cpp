@@ -8,6 +8,10 @@
 #include "studio_app/distributed/unit_executor.h"
 
 #include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 
 #include <cstdio>
 #include <cstdlib>
@@ -38,9 +42,23 @@ RunSummary RunAlone(const std::vector<TaskFrames>& tasks, const RunOptions& opti
     if (!exec.CheckEarlier(i, &records[i])) todo.push_back(i);
   ProgressReporter progress(options, n, 1);
   progress.Start(n - int(todo.size()));
-  for (int i : todo) {
-    records[i] = exec.Compute(i);
-    progress.Done(records[i]);
+  const bool concurrent = options.threads_per_rank != 1 &&
+                          std::all_of(tasks.begin(), tasks.end(), [](const TaskFrames& t) { return t.task.concurrent_frames; });
+  if (concurrent) {
+    // Single-threaded per-frame work: frames over the process' threads (results land in their slots,
+    // so the summary is the same as in frame order).
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t k = r.begin(); k < r.end(); ++k) {
+        const int i = todo[k];
+        records[i] = exec.Compute(i);
+        progress.Done(records[i]);
+      }
+    });
+  } else {
+    for (int i : todo) {
+      records[i] = exec.Compute(i);
+      progress.Done(records[i]);
+    }
   }
   stats.chunks = todo.empty() ? 0 : 1;
   const std::string error = FinishTasks(tasks, exec.units(), std::move(records), &summary);

@@ -63,6 +63,10 @@ struct FrameTask {
   std::vector<std::string> output_dirs;
   std::function<std::string(int frame)> fingerprint;  // optional; empty = "" for every frame
   std::function<FrameOutcome(int frame)> run;         // required
+  // run(frame) (and fingerprint) may be called from several threads at once. A single process then
+  // computes the frames of a chunk in parallel over its threads, for a stage whose per-frame work is
+  // single-threaded (tracking); under MPI each rank still computes one frame at a time.
+  bool concurrent_frames = false;
   // Optional extra validity check of an earlier result (e.g. that an output parses); the ledger
   // already checks that the fingerprint matches and that every output has its recorded size and hash.
   std::function<bool(int frame, const FrameRecord& earlier)> is_valid;

@@ -125,6 +125,7 @@ TrackStage MakeTrackStage(std::shared_ptr<const Session> session, const std::str
     fp.AddFile(hulls + "/" + Index6(frame) + ".occ");
     return fp.Digest();
   };
+  task.concurrent_frames = true;  // FitFrame is single-threaded and pure; frames are independent
   task.run = [model, dir, out, options](int frame) {
     const TrackedFrame t = TrackFrame(*model, dir, frame, options);
     FrameOutcome outcome;

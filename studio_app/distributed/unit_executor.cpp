@@ -87,6 +87,10 @@ bool UnitExecutor::CheckEarlier(int unit, FrameRecord* record) {
 }
 
 FrameRecord UnitExecutor::Compute(int unit) {
+  auto AddSeconds = [this](double* field, double seconds) {
+    std::lock_guard<std::mutex> lock(stats_mu_);
+    *field += seconds;
+  };
   const WorkUnit& u = units_[unit];
   const FrameTask& task = tasks_[u.task].task;
   FrameRecord rec;
@@ -101,10 +105,10 @@ FrameRecord UnitExecutor::Compute(int unit) {
   } catch (const std::exception& e) {
     rec.status = FrameStatus::kFailed;
     rec.message = what + ": cannot fingerprint its inputs: " + e.what();
-    stats_->record_seconds += SecondsSince(t0);
+    AddSeconds(&stats_->record_seconds, SecondsSince(t0));
     return rec;
   }
-  stats_->record_seconds += SecondsSince(t0);
+  AddSeconds(&stats_->record_seconds, SecondsSince(t0));
 
   t0 = std::chrono::steady_clock::now();
   FrameOutcome out;
@@ -117,8 +121,11 @@ FrameRecord UnitExecutor::Compute(int unit) {
     rec.status = FrameStatus::kFailed;
     rec.message = what + " failed: " + e.what();
   }
-  stats_->compute_seconds += SecondsSince(t0);
-  ++stats_->frames_computed;
+  {
+    std::lock_guard<std::mutex> lock(stats_mu_);
+    stats_->compute_seconds += SecondsSince(t0);
+    ++stats_->frames_computed;
+  }
   if (!ran) return rec;
   if (out.status != FrameStatus::kOk && out.status != FrameStatus::kFlagged) {
     rec.status = FrameStatus::kFailed;
@@ -137,7 +144,7 @@ FrameRecord UnitExecutor::Compute(int unit) {
     rec.status = FrameStatus::kFailed;
     rec.message = what + ": " + e.what();
   }
-  stats_->record_seconds += SecondsSince(t0);
+  AddSeconds(&stats_->record_seconds, SecondsSince(t0));
   return rec;
 }
 

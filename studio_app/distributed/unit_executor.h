@@ -25,12 +25,14 @@ class UnitExecutor {
   // True, with the record filled in, when the unit has a valid result from an earlier run.
   bool CheckEarlier(int unit, FrameRecord* record);
   // Fingerprint, run(), frame record. Never throws: a failure is a kFailed record with a message.
+  // Thread-safe when the unit's task allows concurrent frames.
   FrameRecord Compute(int unit);
 
  private:
   const std::vector<TaskFrames>& tasks_;
   const RunOptions& options_;
   RankStats* stats_;
+  std::mutex stats_mu_;  // Compute may run on several threads
   std::vector<WorkUnit> units_;
 };
 

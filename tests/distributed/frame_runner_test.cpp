@@ -13,7 +13,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 namespace hullcap::distributed {
 namespace {
@@ -191,6 +194,45 @@ TEST_F(FrameRunnerTest, BadOptionsAndTasksAreRejected) {
   no_run.stage = "empty";
   EXPECT_THROW(RunFrames(no_run, {1}, options), InputError);
   EXPECT_THROW(ParseMpiMode("sometimes"), InputError);
+}
+
+}  // namespace
+}  // namespace hullcap::distributed
+
+namespace hullcap::distributed {
+namespace {
+
+// A stage that allows concurrent frames is computed over the process' threads; the records and the
+// summary are those of the frame-by-frame run.
+TEST_F(FrameRunnerTest, ConcurrentFramesRunInParallelWithTheSameRecords) {
+  if (std::thread::hardware_concurrency() < 2) GTEST_SKIP() << "needs two cores";
+  const RunSummary one_by_one = Run();
+  const std::string summary = testing::Slurp(Out("probe.json"));
+  fs::remove_all(dir / "probe");
+  FrameTask task = testing::MakeProbeTask(session, {});
+  task.concurrent_frames = true;
+  std::atomic<int> running{0}, most{0};
+  const auto run = task.run;
+  task.run = [&](int frame) {
+    const int now = ++running;
+    int seen = most.load();
+    while (now > seen && !most.compare_exchange_weak(seen, now)) {
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));  // long enough for the frames to overlap
+    FrameOutcome out = run(frame);
+    --running;
+    return out;
+  };
+  options.threads_per_rank = 2;
+  const RunSummary parallel = RunFrames(task, SessionFrames(), options);
+  EXPECT_GE(most.load(), 2);
+  ASSERT_EQ(parallel.tasks.at(0).records.size(), one_by_one.tasks.at(0).records.size());
+  for (std::size_t i = 0; i < parallel.tasks[0].records.size(); ++i) {
+    EXPECT_EQ(parallel.tasks[0].records[i].frame, one_by_one.tasks[0].records[i].frame);
+    EXPECT_EQ(parallel.tasks[0].records[i].record_json, one_by_one.tasks[0].records[i].record_json);
+  }
+  EXPECT_EQ(testing::Slurp(Out("probe.json")), summary);
+  EXPECT_EQ(parallel.rank_stats.at(0).frames_computed, 12);
 }
 
 }  // namespace
