@@ -8,10 +8,11 @@ function(hullcap_add_module)
   target_link_libraries(hullcap_${M_NAME} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
 endfunction()
 
-# hullcap_add_test(<name> SOURCES ... DEPS ... [TIMEOUT s] [LABELS ...] [RESOURCE_LOCK name]): a GoogleTest
-# executable registered with ctest; tests sharing a RESOURCE_LOCK never run at the same time.
+# hullcap_add_test(<name> SOURCES ... DEPS ... [TIMEOUT s] [LABELS ...] [RESOURCE_LOCK name] [RUN_SERIAL]):
+# a GoogleTest executable registered with ctest; tests sharing a RESOURCE_LOCK never run at the same
+# time, a RUN_SERIAL test runs alone.
 function(hullcap_add_test NAME)
-  cmake_parse_arguments(T "" "TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "RUN_SERIAL" "TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${NAME} ${T_SOURCES})
   target_link_libraries(${NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main)
   include(GoogleTest)
@@ -22,6 +23,10 @@ function(hullcap_add_test NAME)
   if(T_RESOURCE_LOCK)
     # Tests that stream cameras in real time must not compete with each other for the 2 cores.
     list(APPEND props RESOURCE_LOCK ${T_RESOURCE_LOCK})
+  endif()
+  if(T_RUN_SERIAL)
+    # Real-time tests that must have the machine to themselves (nothing else runs meanwhile).
+    list(APPEND props RUN_SERIAL TRUE)
   endif()
   gtest_discover_tests(${NAME} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()

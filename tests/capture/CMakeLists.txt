@@ -12,9 +12,10 @@ hullcap_add_test(capture_recording_test
   SOURCES recording_test.cpp namespace_runner.cpp
   DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 60 LABELS capture)
 
+# 16 cameras at full rate on 2 cores: alone, or a busy neighbour test makes the fake cameras skip slots.
 hullcap_add_test(capture_studio_test
   SOURCES simulated_studio_test.cpp namespace_runner.cpp
-  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture RESOURCE_LOCK camera_streaming)
+  DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture RESOURCE_LOCK camera_streaming RUN_SERIAL)
 target_compile_definitions(capture_studio_test PRIVATE HULLCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 hullcap_add_test(capture_gige_test
