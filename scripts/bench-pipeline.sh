@@ -33,9 +33,9 @@ stage() {  # label, command...
   echo "$t0 $t1" > "$WORK/$label.time"
 }
 echo "hullcap per-frame stages over $FRAMES frames (16 cameras 640x480, 1 cm voxels), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
-stage key "$HC" key "$WORK/performance" --quiet --no-previews
-stage carve "$HC" carve "$WORK/performance" --no-mesh
-stage track "$HC" track "$WORK/performance" --template "$WORK/scan/template/template.json" --quiet
+stage key "$HC" key "$WORK/performance" --quiet --no-previews --recompute
+stage carve "$HC" carve "$WORK/performance" --no-mesh --recompute
+stage track "$HC" track "$WORK/performance" --template "$WORK/scan/template/template.json" --quiet --recompute
 python3 - "$WORK" "$FRAMES" <<'PY'
 import sys
 work, n = sys.argv[1], int(sys.argv[2])
