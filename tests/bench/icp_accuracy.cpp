@@ -110,18 +110,13 @@ void PrintFrames(const std::string& method, const KinematicModel& km, const std:
   }
 }
 
-Run TrackAll(const std::string& method, const IcpModel& model, const Frames& f, const FrameFitOptions& o,
-             const TruthJoints& truth) {
-  std::vector<TrackedFrame> out(f.index.size());
-  const auto t0 = std::chrono::steady_clock::now();
-  tbb::parallel_for(0, int(f.index.size()), [&](int i) {
-    out[i].frame = f.index[i];
-    out[i].fit = FitFrame(model, f.points[i], f.normals[i], o);
-  });
+// The figures of one method's run over the frames (timed from t0).
+Run Summarise(const std::string& method, const IcpModel& model, const std::vector<TrackedFrame>& out,
+              std::chrono::steady_clock::time_point t0, const TruthJoints& truth) {
   Run r;
   r.method = method;
   r.ms_per_frame = 1000 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
-                   std::max<std::size_t>(1, f.index.size());
+                   std::max<std::size_t>(1, out.size());
   for (const TrackedFrame& t : out) {
     r.ok += t.fit.status == FitStatus::kOk;
     r.poor += t.fit.status == FitStatus::kPoor;
@@ -131,6 +126,17 @@ Run TrackAll(const std::string& method, const IcpModel& model, const Frames& f, 
   r.acc_ok = CompareWithTruth(model.kinematics(), out, truth, false);
   PrintFrames(method, model.kinematics(), out, truth);
   return r;
+}
+
+Run TrackAll(const std::string& method, const IcpModel& model, const Frames& f, const FrameFitOptions& o,
+             const TruthJoints& truth) {
+  std::vector<TrackedFrame> out(f.index.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  tbb::parallel_for(0, int(f.index.size()), [&](int i) {
+    out[i].frame = f.index[i];
+    out[i].fit = FitFrame(model, f.points[i], f.normals[i], o);
+  });
+  return Summarise(method, model, out, t0, truth);
 }
 
 // Tracking mode: frames in order, each from the previous frame's pose when that one was ok.
@@ -143,19 +149,7 @@ Run TrackSequential(const std::string& method, const IcpModel& model, const Fram
     out[i].frame = f.index[i];
     out[i].fit = FitFrame(model, f.points[i], f.normals[i], o, start);
   }
-  Run r;
-  r.method = method;
-  r.ms_per_frame = 1000 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
-                   std::max<std::size_t>(1, f.index.size());
-  for (const TrackedFrame& t : out) {
-    r.ok += t.fit.status == FitStatus::kOk;
-    r.poor += t.fit.status == FitStatus::kPoor;
-    r.failed += t.fit.status == FitStatus::kFailed;
-  }
-  r.acc = CompareWithTruth(model.kinematics(), out, truth);
-  r.acc_ok = CompareWithTruth(model.kinematics(), out, truth, false);
-  PrintFrames(method, model.kinematics(), out, truth);
-  return r;
+  return Summarise(method, model, out, t0, truth);
 }
 
 // PCL baseline: each segment on its own from the neutral template placed by `root` (per frame).
