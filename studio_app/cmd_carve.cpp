@@ -2,6 +2,7 @@
 // run through the frame runner (docs/distributed.md): under mpirun/srun they are spread over the
 // ranks, and a stopped run is finished by running the same command again.
 #include "studio_app/commands.h"
+#include "studio_app/app_progress.h"
 
 #include "carve/session_carver.h"
 #include "rigs/session.h"
@@ -18,15 +19,6 @@
 namespace hullcap::app {
 
 namespace {
-
-void ProgressBar(int done, int total) {
-  const int width = 40;
-  const int filled = total > 0 ? done * width / total : width;
-  std::fprintf(stderr, "\r  carving [%s%s] %d/%d frames", std::string(std::size_t(filled), '#').c_str(),
-               std::string(std::size_t(width - filled), ' ').c_str(), done, total);
-  if (done == total) std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-}
 
 void AddCarveCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("carve", "Carve per-frame visual hulls from a session's silhouettes into <session>/hulls");
@@ -67,10 +59,12 @@ void AddCarveCommand(CLI::App& app) {
                 << " cm voxels, tolerate " << opt->carve.max_rejections << ")" << std::endl;
     const distributed::CarveStage stage =
         distributed::MakeCarveStage(std::make_shared<const Session>(Session::Open(*session)), *opt);
-    ro.on_progress = [](int done, int total) {
-      if (done > 0) ProgressBar(done, total);  // drawn after the first frame, as before
+    ProgressBar bar("carve", coordinator);
+    ro.on_progress = [&bar](int done, int total) {
+      if (done > 0) bar.Update(done, total);  // drawn after the first frame, as before
     };
     const distributed::RunSummary run = distributed::RunFrames(stage.task, stage.frames, ro);
+    bar.Finish();
     if (!run.coordinator) return;
     SessionCarveResult r = *stage.result;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,35 +1,16 @@
 #include "rigs/calibration/calibration_board.h"
 
+#include "rigs/aruco_dictionary.h"
 #include "rigs/input_error.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/aruco/dictionary.hpp>
-
-#include <map>
 
 namespace hullcap {
 
-namespace {
-int DictionaryId(const std::string& name) {
-  static const std::map<std::string, int> kIds = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},     {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},   {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},     {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},   {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},     {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},   {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},     {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},   {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
-  const auto it = kIds.find(name);
-  return it == kIds.end() ? -1 : it->second;
-}
-}  // namespace
-
-int CalibrationBoardDictionaryId(const CalibrationBoard& board) { return DictionaryId(board.dictionary); }
+int CalibrationBoardDictionaryId(const CalibrationBoard& board) { return ArucoDictionaryId(board.dictionary); }
 
 std::string CalibrationBoard::Check() const {
-  if (DictionaryId(dictionary) < 0) return "dictionary '" + dictionary + "' is not an OpenCV predefined ArUco dictionary";
+  if (ArucoDictionaryId(dictionary) < 0) return "dictionary '" + dictionary + "' is not an OpenCV predefined ArUco dictionary";
   if (squares_x < 2 || squares_y < 2) return "squares_x and squares_y must be at least 2";
   if (squares_x * squares_y < 6) return "the board needs at least 6 squares (2 inner corners)";
   if (!(square_length > 0)) return "square_length must be positive (metres)";

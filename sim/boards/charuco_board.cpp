@@ -1,32 +1,17 @@
 #include "sim/boards/charuco_board.h"
 
+#include "rigs/aruco_dictionary.h"
 #include "rigs/input_error.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/aruco/charuco.hpp>
 
 #include <cmath>
-#include <map>
 
 namespace hullcap::sim {
 
-int DictionaryIdFromName(const std::string& name) {
-  static const std::map<std::string, int> kIds = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},     {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},   {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},     {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},   {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},     {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},   {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},     {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},   {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
-  const auto it = kIds.find(name);
-  return it == kIds.end() ? -1 : it->second;
-}
-
 std::string CharucoBoardSpec::Check() const {
-  const int dict = DictionaryIdFromName(dictionary);
+  const int dict = ArucoDictionaryId(dictionary);
   if (dict < 0) return "dictionary '" + dictionary + "' is not an OpenCV predefined ArUco dictionary";
   if (squares_x < 2 || squares_y < 2) return "squares_x and squares_y must be at least 2";
   if (!(square_length > 0)) return "square_length must be positive (metres)";
@@ -61,7 +46,7 @@ std::string CharucoBoardSpec::ToJson() const {
 BoardTexture::BoardTexture(const CharucoBoardSpec& spec, int pixels_per_square) : spec_(spec) {
   if (const std::string err = spec.Check(); !err.empty()) throw InputError("ChArUco board: " + err);
   if (pixels_per_square < 8) throw InputError("ChArUco board texture: pixels_per_square must be at least 8");
-  auto dict = cv::aruco::getPredefinedDictionary(DictionaryIdFromName(spec.dictionary));
+  auto dict = cv::aruco::getPredefinedDictionary(ArucoDictionaryId(spec.dictionary));
   auto board = cv::aruco::CharucoBoard::create(spec.squares_x, spec.squares_y, float(spec.square_length),
                                                float(spec.marker_length), dict);
   // OpenCV draws the squares on exact multiples of pixels_per_square, so pixel i of the chessboard

@@ -32,9 +32,6 @@ struct CharucoBoardSpec {
   std::string ToJson() const;
 };
 
-// OpenCV dictionary id of a predefined dictionary name ("DICT_4X4_50", ...), or -1.
-int DictionaryIdFromName(const std::string& name);
-
 // The printed board: a grey-level image (255 paper, 0 ink) drawn by cv::aruco::CharucoBoard::draw at
 // `pixels_per_square`, surrounded by the white border. Sample() is bilinear.
 class BoardTexture {
