@@ -27,7 +27,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -68,9 +67,8 @@ struct Take {
 // Records `n` framesets of `studio` through sixteen in-process Aravis fake cameras (the real
 // acquisition code: streaming, frameset assembly, crash-safe recording) and converts the recording to
 // a session. Frameset seq k shows the provider's frame k and becomes session frame first_frame + k.
-capture::SessionExportResult RecordThroughAravis(const Rig& rig, const capture::SimulatedStudioOptions& studio, int n,
-                                                 int first_frame, const std::string& recording_dir,
-                                                 const std::string& session_dir, const std::string& kind) {
+void RecordThroughAravis(const Rig& rig, const capture::SimulatedStudioOptions& studio, int n, int first_frame,
+                         const std::string& recording_dir, const std::string& session_dir, const std::string& kind) {
   capture::RecordOptions ro;
   ro.out_dir = recording_dir;
   ro.rig = rig;
@@ -98,7 +96,6 @@ capture::SessionExportResult RecordThroughAravis(const Rig& rig, const capture::
   const capture::SessionExportResult ex = capture::ExportSession(rec, eo);
   conv.Finish();
   std::cout << "  " << ex.Summary() << "\n";
-  return ex;
 }
 
 // A simulated take filmed by the fake cameras: the session keeps the take's frame indices, so the
@@ -248,7 +245,6 @@ int RunDemo(const DemoOptions& o) {
   // 4. Carving.
   Stage("4/8 carve: octree visual hull (scan 5 mm, performance 1 cm)");
   const auto t_carve = Clock::now();
-  std::map<std::string, SessionCarveResult> carved;
   double perf_carve_seconds = 0;
   for (const Take* take : {&scan, &perf}) {
     const auto t_take = Clock::now();
@@ -259,7 +255,6 @@ int RunDemo(const DemoOptions& o) {
     const SessionCarveResult r = CarveSession(take->session_dir, co, [&](int d, int t) { bar.Update(d, t); });
     bar.Finish();
     std::cout << "  " << fs::path(take->session_dir).filename().string() << ":\n" << r.Summary() << "\n";
-    carved[take->session_dir] = r;
     if (take == &perf) perf_carve_seconds = Since(t_take);
   }
   const double carve_seconds = Since(t_carve);
