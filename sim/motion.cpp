@@ -287,11 +287,11 @@ Frame ArmAgainstTorso(double t) {
   Angles one = n, both = n;
   // Right upper arm pressed into the side of the chest, forearm across the belly.
   one[Arm(R, kArmAbd)] = -2;
-  one[Arm(R, kArmFlex)] = 8;
-  one[Arm(R, kArmRot)] = -82;
-  one[Arm(R, kElbow)] = 105;
+  one[Arm(R, kArmFlex)] = 23;
+  one[Arm(R, kArmRot)] = -80;
+  one[Arm(R, kElbow)] = 100;
   both = one;
-  both[Arm(L, kArmAbd)] = -3;  // left arm hanging pressed against the left side
+  both[Arm(L, kArmAbd)] = 3;  // left arm hanging pressed against the left side
   both[Arm(L, kArmFlex)] = 2;
   both[Arm(L, kElbow)] = 6;
   Frame f;

@@ -3,14 +3,16 @@
 // ICP with PCL. Not a unit test (minutes of work); docs/icp.md lists the figures and the commands.
 //
 //   icp_accuracy --scan <scan session> [--scan-frame F] [--template T] [--paper] [--track] [--pcl]
-//                [--per-frame] [--skip-gt] <sessions...>
+//                [--per-frame] [--skip-gt] [--from-truth] [--frames A-B] [--set NAME=VALUE ...] <sessions...>
 //
 // --scan builds the ground-truth template (true joint centres of the scan pose, the scan's carved
 // hull surface labelled by the skin's true vertex labels); --template also tracks with a template
 // file (e.g. from hullcap scan); --paper adds the hierarchy without the articulated refinement;
 // --track adds tracking mode (each frame from the previous one's pose); --per-frame lists every frame
 // that is not ok or has a segment off by more than 10 degrees (its root and pelvis errors, the
-// segments off, the reason); --skip-gt runs the --template template only.
+// segments off, the reason); --skip-gt runs the --template template only; --from-truth also starts
+// every frame at its true pose and lists that pose itself (a wrong answer from there is the score's
+// fault, not the search's); --frames limits the frames; --set changes a frame fit option.
 #include "icp/hierarchical_icp.h"
 #include "icp/icp_model.h"
 #include "icp/pcl_baseline.h"
@@ -42,10 +44,13 @@ struct Frames {
   std::vector<std::vector<Eigen::Vector3f>> points, normals;
 };
 
+int g_first = -1, g_last = -1;  // --frames A-B: only these
+
 Frames LoadFrames(const std::string& session_dir) {
   const Session s = Session::Open(session_dir);
   Frames f;
   for (int i = s.first_frame(); i < s.end_frame(); ++i) {
+    if (g_first >= 0 && (i < g_first || i > g_last)) continue;
     std::vector<Eigen::Vector3f> p, n;
     std::string file, why;
     if (!LoadHullSurface((fs::path(session_dir) / "hulls").string(), i, &p, &n, &file, &why)) {
@@ -129,12 +134,18 @@ Run Summarise(const std::string& method, const IcpModel& model, const std::vecto
 }
 
 Run TrackAll(const std::string& method, const IcpModel& model, const Frames& f, const FrameFitOptions& o,
-             const TruthJoints& truth) {
+             const TruthJoints& truth, bool from_truth = false) {
   std::vector<TrackedFrame> out(f.index.size());
   const auto t0 = std::chrono::steady_clock::now();
   tbb::parallel_for(0, int(f.index.size()), [&](int i) {
     out[i].frame = f.index[i];
-    out[i].fit = FitFrame(model, f.points[i], f.normals[i], o);
+    const auto it = truth.find(f.index[i]);
+    if (from_truth && it != truth.end()) {
+      const BodyPose start = bench::PoseFromTruthJoints(model.kinematics(), it->second);
+      out[i].fit = FitFrame(model, f.points[i], f.normals[i], o, &start);
+    } else {
+      out[i].fit = FitFrame(model, f.points[i], f.normals[i], o);
+    }
   });
   return Summarise(method, model, out, t0, truth);
 }
@@ -213,8 +224,11 @@ int main(int argc, char** argv) {
   CLI::App app{"Tracking accuracy of the hierarchical ICP on simulated sessions"};
   std::string scan, template_path;
   int scan_frame = 1, threads = 2;
-  bool paper = false, pcl = false, track = false, skip_gt = false;
-  std::vector<std::string> sessions;
+  bool paper = false, pcl = false, track = false, skip_gt = false, oracle = false;
+  std::vector<std::string> sessions, sets;
+  std::string frames;
+  app.add_option("--frames", frames, "Only frames A-B (or one frame A)");
+  app.add_option("--set", sets, "Frame fit option NAME=VALUE (repeatable; e.g. claim_distance=0.03, refine.iterations=0)");
   app.add_option("--scan", scan, "Scan session (simulated) for the ground-truth template")->required();
   app.add_option("--scan-frame", scan_frame, "Frame of the scan session")->capture_default_str();
   app.add_option("--template", template_path, "Also track with this template file");
@@ -223,10 +237,53 @@ int main(int argc, char** argv) {
   app.add_flag("--pcl", pcl, "Also the PCL per-segment rigid ICP baseline");
   app.add_flag("--track", track, "Also tracking mode (each frame from the previous frame's pose; one thread)");
   app.add_flag("--per-frame", g_per_frame, "Print the frames that are not ok or are off by more than 10 degrees");
+  app.add_flag("--from-truth", oracle,
+               "Also every frame started from its true pose (a search that missed, or a score that misled?)");
   app.add_flag("--skip-gt", skip_gt, "Only the --template run (needs --template)");
   app.add_option("sessions", sessions, "Performance sessions (simulated, carved)")->required();
   CLI11_PARSE(app, argc, argv);
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  if (!frames.empty()) {
+    const std::size_t dash = frames.find('-');
+    g_first = std::stoi(frames.substr(0, dash));
+    g_last = dash == std::string::npos ? g_first : std::stoi(frames.substr(dash + 1));
+  }
+  FrameFitOptions o;
+  {
+    std::map<std::string, double*> d = {
+        {"claim_distance", &o.claim_distance}, {"claim_normal_dot", &o.claim_normal_dot},
+        {"coarse_accept_ratio", &o.coarse_accept_ratio}, {"coarse_gate", &o.coarse_gate},
+        {"segment_retry_ratio", &o.segment_retry_ratio}, {"segment_poor_ratio", &o.segment_poor_ratio},
+        {"data_spacing", &o.data_spacing}, {"inlier_distance", &o.inlier_distance},
+        {"segment.normal_min_dot", &o.segment.normal_min_dot}, {"segment.end_distance", &o.segment.end_distance},
+        {"segment.start_distance", &o.segment.start_distance}, {"segment.shrink", &o.segment.shrink},
+        {"segment.trim_fraction", &o.segment.trim_fraction}, {"refine.gate", &o.refine.gate},
+        {"refine.label_distance", &o.refine.label_distance}, {"refine.robust_scale", &o.refine.robust_scale}};
+    std::map<std::string, int*> n = {
+        {"root_yaw_candidates", &o.root_yaw_candidates}, {"root_ranking_iterations", &o.root_ranking_iterations},
+        {"root_trunk_segments", &o.root_trunk_segments}, {"root_hypotheses", &o.root_hypotheses},
+        {"coarse_starts", &o.coarse_starts}, {"coarse_directions", &o.coarse_directions},
+        {"segment.max_iterations", &o.segment.max_iterations}, {"segment.max_samples", &o.segment.max_samples},
+        {"segment.max_data_points", &o.segment.max_data_points}, {"root.max_iterations", &o.root.max_iterations},
+        {"refine.iterations", &o.refine.iterations}, {"refine.max_samples", &o.refine.max_samples}};
+    std::map<std::string, bool*> b = {{"recover", &o.recover}, {"segment.data_to_model", &o.segment.data_to_model}};
+    for (const std::string& kv : sets) {
+      const std::size_t eq = kv.find('=');
+      const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+      if (d.count(key)) *d[key] = std::stod(value);
+      else if (n.count(key)) *n[key] = std::stoi(value);
+      else if (b.count(key)) *b[key] = value == "1" || value == "true";
+      else {
+        std::fprintf(stderr, "icp_accuracy: --set: unknown option '%s'\n", key.c_str());
+        return 2;
+      }
+    }
+    const std::string problem = o.Check();
+    if (!problem.empty()) {
+      std::fprintf(stderr, "icp_accuracy: --set: %s\n", problem.c_str());
+      return 2;
+    }
+  }
 
   try {
     // Ground-truth template from the scan session.
@@ -250,7 +307,6 @@ int main(int argc, char** argv) {
       const Frames f = LoadFrames(session);
       const TruthJoints truth = LoadTruthJoints((fs::path(session) / "ground_truth" / "joints.csv").string());
       std::vector<Run> runs;
-      FrameFitOptions o;
       if (!skip_gt || !built) runs.push_back(TrackAll("hierarchical ICP, GT template", gt_model, f, o, truth));
       if (paper) {
         FrameFitOptions p = o;
@@ -262,6 +318,23 @@ int main(int argc, char** argv) {
       if (track && skip_gt && built)
         runs.push_back(TrackSequential("tracking mode (from previous), builder template", *built, f, o, truth));
       if (built) runs.push_back(TrackAll("hierarchical ICP, builder template", *built, f, o, truth));
+      if (oracle && (!skip_gt || !built))
+        runs.push_back(TrackAll("started at the true pose, GT template", gt_model, f, o, truth, true));
+      if (oracle && built) {
+        runs.push_back(TrackAll("started at the true pose, builder template", *built, f, o, truth, true));
+        // The start itself: how near the template's skeleton can come to the true joints.
+        std::vector<TrackedFrame> as_is(f.index.size());
+        for (std::size_t i = 0; i < f.index.size(); ++i) {
+          as_is[i].frame = f.index[i];
+          const auto it = truth.find(f.index[i]);
+          if (it == truth.end()) continue;
+          as_is[i].fit.status = FitStatus::kOk;
+          as_is[i].fit.pose = bench::PoseFromTruthJoints(built->kinematics(), it->second);
+          as_is[i].fit.world_from_joint = ForwardKinematics(built->kinematics(), as_is[i].fit.pose);
+        }
+        runs.push_back(Summarise("the true pose (no fit), builder template", *built, as_is,
+                                 std::chrono::steady_clock::now(), truth));
+      }
       if (pcl) {
         // Start: the neutral template on the data's centroid (as the hierarchy's root starts), and on the
         // hierarchy's own root fit.

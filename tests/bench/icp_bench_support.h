@@ -10,6 +10,11 @@
 #include "sim/performer.h"
 #include "skeleton/body_template.h"
 #include "skeleton/humanoid.h"
+#include "icp/dof_shifting.h"
+#include "skeleton/kinematic_model.h"
+
+#include <Eigen/Geometry>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -90,6 +95,44 @@ inline BodyTemplate GroundTruthTemplate(const sim::Performer& performer, const s
   const std::string problem = body.Check();
   if (!problem.empty()) throw InputError("ground-truth template: " + problem);
   return body;
+}
+
+// The pose of `km` nearest the true joint centres of one frame (world metres by joint name): every
+// joint turned, parents first, so that its bones point at its children's true centres (Kabsch over
+// the children; one child fixes the direction, not the twist); then the surplus DOFs shifted as the
+// tracker does. Used to start a fit at the truth, which separates a search that missed from a score
+// that preferred a wrong pose.
+inline BodyPose PoseFromTruthJoints(const KinematicModel& km, const std::map<std::string, Eigen::Vector3d>& truth) {
+  const int n = km.JointCount();
+  std::vector<Eigen::Isometry3d> world(n, Eigen::Isometry3d::Identity());
+  std::vector<Eigen::Matrix3d> world_R(n, Eigen::Matrix3d::Identity());
+  auto at = [&](int j) { return truth.at(km.name(j)); };
+  for (int j : km.BreadthFirstOrder()) {
+    const Eigen::Isometry3d neutral =
+        j == 0 ? km.world_from_fixed_neutral(0) : world[km.parent(j)] * km.parent_from_fixed(j);
+    std::vector<Eigen::Vector3d> from, to;
+    for (int c : km.children(j)) {
+      if (!truth.count(km.name(c)) || !truth.count(km.name(j))) continue;
+      from.push_back(km.parent_from_fixed(c).translation().normalized());
+      to.push_back(neutral.linear().transpose() * (at(c) - at(j)).normalized());
+    }
+    Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
+    if (from.size() == 1) {
+      M = Eigen::Quaterniond::FromTwoVectors(from[0], to[0]).toRotationMatrix();
+    } else if (from.size() > 1) {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      for (std::size_t k = 0; k < from.size(); ++k) H += to[k] * from[k].transpose();
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+      M = svd.matrixU() * D * svd.matrixV().transpose();
+    }
+    world[j] = neutral;
+    world[j].linear() = neutral.linear() * M;
+    if (j == 0 && truth.count(km.name(0))) world[0].translation() = at(0);
+    world_R[j] = world[j].linear();
+  }
+  return ShiftDofsToParents(km, world[0].translation(), world_R);
 }
 
 }  // namespace hullcap::bench

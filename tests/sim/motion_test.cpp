@@ -152,6 +152,41 @@ TEST(Motion, ArmAgainstTorsoTouchesTheTorso) {
   EXPECT_GT(inside, 5);
 }
 
+// A limb pressed against the body lies against its skin, not inside it: no camera could see a
+// forearm sunk into the belly (the hull would be the same as without it), so no tracker could.
+TEST(Motion, ArmAgainstTorsoKeepsTheForearmsOutsideTheBody) {
+  const Performer& p = AveragePerformer();
+  // Both arms are against the body from 2.4 s on, while the chest twists.
+  for (int frame : {75, 90, 105, DefaultFrameCount(Motion::kArmAgainstTorso) - 1}) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    const SimPose pose = MotionPose(Motion::kArmAgainstTorso, p, frame);
+    const TriangleMesh mesh = p.PosedMesh(pose);
+    const PoseTruth t = p.Truth(pose);
+    const auto& label = p.VertexSegment();
+    for (SimSegment s : {SimSegment::kLeftForeArm, SimSegment::kRightForeArm}) {
+      const Eigen::Vector3d a = t.joint_position[int(s)], b = t.joint_position[int(s) + 1];
+      int vertices = 0, buried = 0, touching = 0;
+      for (int v = 0; v < p.VertexCount(); v += 4) {
+        if (label[v] != int(s)) continue;
+        const Eigen::Vector3d x = mesh.vertices[v].cast<double>();
+        const double u = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        if (u < 0.15 || u > 0.85) continue;  // the elbow and wrist blend into their neighbours
+        const Eigen::Vector3d out = (x - (a + u * (b - a))).normalized();
+        ++vertices;
+        // One centimetre out from the forearm's skin is still inside the body: that skin is buried.
+        if (testing::WindingNumber(mesh, x + 0.01 * out) > 0.5) ++buried;
+        // Pressed against the body: other skin within 3 cm of it, along its normal.
+        else if (testing::WindingNumber(mesh, x + 0.03 * out) > 0.5) ++touching;
+      }
+      ASSERT_GT(vertices, 20) << SegmentName(s);
+      EXPECT_LT(double(buried) / vertices, 0.3) << SegmentName(s) << ": " << buried << " of " << vertices
+                                                 << " skin points buried in the body";
+      EXPECT_GT(double(touching) / vertices, 0.05) << SegmentName(s) << ": " << touching << " of " << vertices
+                                                   << " skin points within 3 cm of the body";
+    }
+  }
+}
+
 TEST(Motion, DeterministicAndNamed) {
   const Performer& p = AveragePerformer();
   for (Motion m : EveryMotion()) {
