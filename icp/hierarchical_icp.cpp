@@ -288,6 +288,17 @@ void SetStatus(const FrameFitOptions& o, const KinematicModel& km, FrameFit* fit
   }
 }
 
+// A fit good enough that no other root hypothesis need be solved: ok, every segment matching well.
+bool Confident(const FrameFitOptions& o, const KinematicModel& km, const FrameFit& fit) {
+  if (o.accept_segment_ratio >= 1) return false;
+  FrameFit status = fit;
+  SetStatus(o, km, &status);
+  if (status.status != FitStatus::kOk) return false;
+  for (int j = 0; j < km.JointCount(); ++j)
+    if (fit.segments[j].samples > 0 && fit.segments[j].inlier_ratio < o.accept_segment_ratio) return false;
+  return true;
+}
+
 bool SameHypothesis(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.translation() - b.translation()).norm() < 0.03 &&
          Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() < 10 * kPi / 180;
@@ -320,6 +331,7 @@ std::string FrameFitOptions::Check() const {
   if (!(data_spacing > 0)) return "'data_spacing' must be positive.";
   if (!(claim_distance > 0)) return "'claim_distance' must be positive.";
   if (!(claim_normal_dot >= -1 && claim_normal_dot <= 1)) return "'claim_normal_dot' must be in [-1, 1].";
+  if (!(accept_segment_ratio >= 0 && accept_segment_ratio <= 1)) return "'accept_segment_ratio' must be in [0, 1].";
   if (!(segment_retry_ratio >= 0 && segment_retry_ratio <= 1)) return "'segment_retry_ratio' must be in [0, 1].";
   if (!(poor_inlier_ratio >= 0 && poor_inlier_ratio <= 1)) return "'poor_inlier_ratio' must be in [0, 1].";
   if (!(failed_inlier_ratio >= 0 && failed_inlier_ratio <= poor_inlier_ratio))
@@ -519,13 +531,20 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
   FrameFit best;
   std::vector<Eigen::Isometry3d> best_est;
   int best_i = -1;
-  for (int i : chosen) {
+  for (std::size_t c = 0; c < chosen.size(); ++c) {
+    const int i = chosen[c];
     FrameFit f;
     std::vector<Eigen::Isometry3d> est = solve(i, chosen.size() == 1, &f);
     if (best_i < 0 || Score(f) > Score(best)) {
       best = std::move(f);
       best_est = std::move(est);
       best_i = i;
+    }
+    if (c == 0 && chosen.size() > 1 && Confident(options, km, best)) {
+      // The turned-round hypotheses only ever won over a first fit that matched some segment
+      // poorly; this one did not. They stay available to the recovery below.
+      for (std::size_t r = 1; r < chosen.size(); ++r) used[chosen[r]] = false;
+      break;
     }
   }
   if (chosen.size() > 1) {

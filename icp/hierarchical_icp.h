@@ -64,6 +64,10 @@ struct FrameFitOptions {
   // Root fits carried through the whole hierarchy (the best, then ones turned > 90 degrees from it);
   // the best of them is refined. >= 1; more are tried on recovery.
   int root_hypotheses = 2;
+  // ... but when the first of them fits ok with every segment matching at least this share of its
+  // samples, the others are not solved (they are on recovery, if the fit turns poor). In [0, 1];
+  // 1 = always solve them all.
+  double accept_segment_ratio = 0.65;
   double data_spacing = 0.02;    // metres: the hull's points are thinned to this spacing before fitting, > 0
   double claim_distance = 0.02;  // metres: a data point within this of a fitted segment is explained by it, > 0
   double claim_normal_dot = 0.0; // ... if the normals agree this much, in [-1, 1]

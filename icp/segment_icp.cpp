@@ -90,6 +90,10 @@ void DataToModel(const IcpBody& body, const std::vector<PartPlacement>& pl, cons
     int best_part = -1, best_k = -1;
     float best_d2 = gate * gate;
     for (std::size_t p = 0; p < body.parts.size(); ++p) {
+      // A part whose bounding sphere is farther than the best so far cannot do better (most of a
+      // turning segment's region lies away from where the segment is now).
+      const float reach = body.parts[p]->radius + std::sqrt(best_d2);
+      if ((d - (pl[p].R * body.parts[p]->centre + pl[p].t)).squaredNorm() >= reach * reach) continue;
       const Eigen::Vector3f q = pl[p].R.transpose() * (d - pl[p].t);
       float d2 = 0;
       const int k = body.parts[p]->tree.Nearest(q, std::sqrt(best_d2), &d2);

@@ -75,15 +75,17 @@ void BM_FitFrame(benchmark::State& state) {
   o.root_trunk_segments = int(state.range(1));
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   std::size_t i = 0;
-  double inliers = 0;
+  double inliers = 0, hypotheses = 0;
   for (auto _ : state) {
     const FrameFit f = FitFrame(*s.model, s.points[i % s.points.size()], s.normals[i % s.points.size()], o);
     inliers += f.inlier_ratio;
+    hypotheses += f.hypotheses;
     ++i;
     benchmark::DoNotOptimize(f.pose.root_position);
   }
   state.counters["hull_points"] = s.mean_points;
   state.counters["inlier_ratio"] = inliers / std::max<std::size_t>(1, i);
+  state.counters["hypotheses"] = hypotheses / std::max<std::size_t>(1, i);  // full hierarchies solved per frame
   state.SetLabel(std::string(o.refine.iterations ? "hierarchy + refinement" : "hierarchy only (paper)") +
                  (o.root_trunk_segments ? ", root starts also by the trunk" : ", root starts by the root alone"));
 }

@@ -86,6 +86,28 @@ TEST_F(HierarchicalIcpTest, StartPoseGivesTheSameAnswer) {
   }
 }
 
+// A frame whose first root hypothesis fits well is not solved again from the turned-round one; solving
+// every hypothesis (accept_segment_ratio = 1) gives the same pose.
+TEST_F(HierarchicalIcpTest, AConfidentFirstHypothesisIsAccepted) {
+  const KinematicModel& m = body_->model;
+  std::mt19937 rng(1234);
+  FrameFitOptions every;
+  every.accept_segment_ratio = 1;
+  int accepted = 0;
+  for (int t = 0; t < 6; ++t) {
+    const BodyPose truth = RandomPose(*body_, RandomPoseOptions{}, rng);
+    const TemplateSurface data = SampleSyntheticSurface(*body_, truth, 0.01, 1000 + t);
+    const FrameFit quick = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{});
+    const FrameFit all = FitFrame(*model_, data.positions, data.normals, every);
+    EXPECT_EQ(all.hypotheses, every.root_hypotheses) << all.Summary();
+    accepted += quick.hypotheses == 1;
+    for (int i = 0; i < m.JointCount(); ++i)
+      EXPECT_LT((quick.world_from_joint[i].translation() - all.world_from_joint[i].translation()).norm(), 1e-3)
+          << "pose " << t << " " << m.name(i);
+  }
+  EXPECT_GE(accepted, 1);  // the synthetic poses turn every joint, hands too; most studio frames are accepted
+}
+
 // Bad frames are a status with a reason, not an exception.
 TEST_F(HierarchicalIcpTest, FlagsFramesThatCannotBeFitted) {
   const FrameFit empty = FitFrame(*model_, {}, {}, FrameFitOptions{});
@@ -159,6 +181,9 @@ TEST_F(HierarchicalIcpTest, OptionsNameTheWrongField) {
   o = FrameFitOptions{};
   o.root_trunk_segments = -1;
   EXPECT_NE(o.Check().find("root_trunk_segments"), std::string::npos);
+  o = FrameFitOptions{};
+  o.accept_segment_ratio = 1.5;
+  EXPECT_NE(o.Check().find("accept_segment_ratio"), std::string::npos);
   EXPECT_THROW(FitFrame(*model_, {}, {}, o), InputError);
 }
 
