@@ -461,7 +461,9 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
       body.parts.push_back(&model.segment(j));
       body.world_from_part.push_back(motion * neutral_world[j]);
     }
-    const BodyFitResult r = FitBody(body, IcpMotion::kFree, Eigen::Vector3d::Zero(), free_view, ranking);
+    IcpSchedule trunk_schedule = ranking;
+    trunk_schedule.evaluate = false;  // only its motion is used: the root is fitted and ranked next
+    const BodyFitResult r = FitBody(body, IcpMotion::kFree, Eigen::Vector3d::Zero(), free_view, trunk_schedule);
     Hypothesis trunk_fit = s;
     trunk_fit.world_from_root = r.delta * s.world_from_root;
     // Then the root alone from there (the spine need not be straight), ranked as before.

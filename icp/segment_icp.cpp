@@ -266,10 +266,11 @@ BodyFitResult FitBody(const IcpBody& body, IcpMotion motion, const Eigen::Vector
     }
     gate = std::max(s.end_distance, gate * s.shrink);
   }
+  result.delta = delta;
+  if (!s.evaluate) return result;
   IcpBody moved = body;
   for (Eigen::Isometry3d& w : moved.world_from_part) w = delta * w;
   const BodyFitResult eval = EvaluateBody(moved, data, s.end_distance, s.normal_min_dot);
-  result.delta = delta;
   result.samples = eval.samples;
   result.inliers = eval.inliers;
   result.inlier_ratio = eval.inlier_ratio;

@@ -39,6 +39,7 @@ struct IcpSchedule {
   double converged_shift = 1e-4;    // ... metres, together with this (free motion only)
   double point_to_point_weight = 0.1;  // >= 0, relative to the point-to-plane term
   double damping = 1e-4;            // >= 0: Levenberg damping, relative to the mean diagonal
+  bool evaluate = true;             // count the inliers of the result (off: the caller needs the motion only)
   std::string Check() const;        // empty when valid, else a sentence naming the field
 };
 

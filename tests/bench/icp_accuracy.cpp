@@ -228,7 +228,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> sessions, sets;
   std::string frames;
   app.add_option("--frames", frames, "Only frames A-B (or one frame A)");
-  app.add_option("--set", sets, "Frame fit option NAME=VALUE (repeatable; e.g. claim_distance=0.03, refine.iterations=0)");
+  app.add_option("--set", sets, "Frame fit option NAME=VALUE (repeatable; e.g. claim_distance=0.03, refine.iterations=0)")
+      ->allow_extra_args(false);
   app.add_option("--scan", scan, "Scan session (simulated) for the ground-truth template")->required();
   app.add_option("--scan-frame", scan_frame, "Frame of the scan session")->capture_default_str();
   app.add_option("--template", template_path, "Also track with this template file");
@@ -258,7 +259,8 @@ int main(int argc, char** argv) {
         {"segment.normal_min_dot", &o.segment.normal_min_dot}, {"segment.end_distance", &o.segment.end_distance},
         {"segment.start_distance", &o.segment.start_distance}, {"segment.shrink", &o.segment.shrink},
         {"segment.trim_fraction", &o.segment.trim_fraction}, {"refine.gate", &o.refine.gate},
-        {"refine.label_distance", &o.refine.label_distance}, {"refine.robust_scale", &o.refine.robust_scale}};
+        {"refine.label_distance", &o.refine.label_distance}, {"refine.converged_angle", &o.refine.converged_angle},
+        {"refine.converged_shift", &o.refine.converged_shift}, {"refine.robust_scale", &o.refine.robust_scale}};
     std::map<std::string, int*> n = {
         {"root_yaw_candidates", &o.root_yaw_candidates}, {"root_ranking_iterations", &o.root_ranking_iterations},
         {"root_trunk_segments", &o.root_trunk_segments}, {"root_hypotheses", &o.root_hypotheses},
