@@ -17,6 +17,8 @@ std::string RefineOptions::Check() const {
   if (!(damping >= 0)) return "'damping' must be >= 0.";
   if (max_samples < 1 || max_data_points < 1) return "'max_samples' and 'max_data_points' must be at least 1.";
   if (!(robust_scale >= 0)) return "'robust_scale' must be >= 0.";
+  if (coarse_iterations < 0) return "'coarse_iterations' must be >= 0.";
+  if (coarse_data_points < 1) return "'coarse_data_points' must be at least 1.";
   if (!(converged_angle >= 0) || !(converged_shift >= 0)) return "'converged_angle' and 'converged_shift' must be >= 0.";
   return "";
 }
@@ -85,7 +87,8 @@ RefineResult RefineArticulated(const IcpModel& model, const SparseData& data, co
     const PointTree posed_tree(posed);
     pairs.clear();
     std::fill(label.begin(), label.end(), -1);
-    const int data_stride = std::max(1, (nd + o.max_data_points - 1) / o.max_data_points);
+    const int budget = it < o.coarse_iterations ? o.coarse_data_points : o.max_data_points;
+    const int data_stride = std::max(1, (nd + budget - 1) / budget);
     for (int i = 0; i < nd; i += data_stride) {
       float d2;
       const int k = posed_tree.Nearest(data.points[i], float(o.label_distance), &d2);

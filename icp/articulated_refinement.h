@@ -33,6 +33,10 @@ struct RefineOptions {
   double damping = 1e-3;             // >= 0, relative to the mean diagonal of each joint's block
   int max_samples = 120;             // model samples per segment per iteration (evenly strided), >= 1
   int max_data_points = 3000;        // data points labelled per iteration (evenly strided), >= 1
+  // The first coarse_iterations label only coarse_data_points (the pose moves most then and needs
+  // fewer pairs to move right); the rest use max_data_points. coarse_iterations in [0, iterations].
+  int coarse_iterations = 4;
+  int coarse_data_points = 1500;     // >= 1
   double converged_angle = 5e-4;     // radians: stop when no joint turns more than this ...
   double converged_shift = 1e-4;     // ... and the root moves less than this (metres)
   std::string Check() const;         // empty when valid, else a sentence naming the field
