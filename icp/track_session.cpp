@@ -80,6 +80,7 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
               {"root_yaw_candidates", f.root_yaw_candidates},
               {"root_ranking_iterations", f.root_ranking_iterations},
               {"root_hypotheses", f.root_hypotheses},
+              {"accept_segment_ratio", f.accept_segment_ratio},
               {"root_trunk_segments", f.root_trunk_segments},
               {"data_spacing", f.data_spacing},
               {"claim_distance", f.claim_distance},
@@ -101,6 +102,7 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
                 {"trim_fraction", f.refine.trim_fraction}, {"robust_scale", f.refine.robust_scale},
                 {"point_to_point_weight", f.refine.point_to_point_weight}, {"damping", f.refine.damping},
                 {"max_samples", f.refine.max_samples}, {"max_data_points", f.refine.max_data_points},
+                {"coarse_iterations", f.refine.coarse_iterations}, {"coarse_data_points", f.refine.coarse_data_points},
                 {"converged_angle", f.refine.converged_angle}, {"converged_shift", f.refine.converged_shift}}},
               {"dof", {{"direction_weight", f.dof.direction_weight}, {"enforce_limits", f.dof.enforce_limits}}}};
   return j.dump(1) + "\n";
