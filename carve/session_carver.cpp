@@ -148,7 +148,7 @@ std::string SessionCarveResult::Summary() const {
   int n = 0;
   std::map<std::string, int> suspects, statuses;
   double worst_contained = 2, phantom = 0;
-  int truths = 0;
+  int truths = 0, truths_without_hull = 0;
   for (const FrameCarveRecord& r : records) {
     if (r.result.occupied_voxels > 0) {
       vol += r.result.volume_m3;
@@ -158,7 +158,9 @@ std::string SessionCarveResult::Summary() const {
     ms += r.result.carve_ms;
     if (r.result.suspect_camera >= 0) ++suspects[r.result.cameras[r.result.suspect_camera].camera];
     if (r.result.status != CarveStatus::kOk) ++statuses[ToString(r.result.status)];
-    if (r.truth) {
+    if (r.truth && r.result.occupied_voxels == 0) {
+      ++truths_without_hull;  // flagged already; containing 0% of the body would only hide the others
+    } else if (r.truth) {
       worst_contained = std::min(worst_contained, r.truth->contained_fraction);
       phantom += r.truth->phantom_volume_m3;
       ++truths;
@@ -177,6 +179,9 @@ std::string SessionCarveResult::Summary() const {
     std::snprintf(buf, sizeof buf, "\n  against ground truth (%d frames): worst containment %.3f%%, mean phantom volume %.2f L",
                   truths, 100.0 * worst_contained, 1000.0 * phantom / truths);
     s += buf;
+  }
+  if (truths_without_hull) {
+    s += "\n  " + std::to_string(truths_without_hull) + " frame(s) with ground truth but no hull are not in those figures";
   }
   return s;
 }

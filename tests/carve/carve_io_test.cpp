@@ -89,6 +89,30 @@ TEST(CarveIo, OccupancyRoundTrip) {
   fs::remove_all(dir);
 }
 
+// A frame without a hull is flagged on its own line; it does not turn the containment figure to 0%.
+TEST(SessionCarver, SummaryLeavesFramesWithoutAHullOutOfTheTruthFigures) {
+  SessionCarveResult r;
+  r.frames = 2;
+  r.flagged = 1;
+  FrameCarveRecord carved;
+  carved.frame = 0;
+  carved.result.occupied_voxels = 1000;
+  carved.result.volume_m3 = 0.07;
+  carved.truth = HullAccuracy{};
+  carved.truth->contained_fraction = 0.997;
+  carved.truth->phantom_volume_m3 = 0.008;
+  FrameCarveRecord empty;
+  empty.frame = 1;
+  empty.flagged = true;
+  empty.truth = HullAccuracy{};
+  empty.truth->contained_fraction = 0;
+  r.records = {carved, empty};
+  const std::string s = r.Summary();
+  EXPECT_NE(s.find("against ground truth (1 frames): worst containment 99.700%, mean phantom volume 8.00 L"),
+            std::string::npos) << s;
+  EXPECT_NE(s.find("1 frame(s) with ground truth but no hull"), std::string::npos) << s;
+}
+
 TEST(SessionCarver, WritesHullsAndFlagsBadSilhouettes) {
   const auto& cache = testing::RingRayCache(640, 480);
   const Rig& rig = cache.rig();
