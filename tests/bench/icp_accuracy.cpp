@@ -253,7 +253,8 @@ int main(int argc, char** argv) {
   {
     std::map<std::string, double*> d = {
         {"claim_distance", &o.claim_distance}, {"claim_normal_dot", &o.claim_normal_dot},
-        {"coarse_accept_ratio", &o.coarse_accept_ratio}, {"accept_segment_ratio", &o.accept_segment_ratio}, {"coarse_gate", &o.coarse_gate},
+        {"coarse_accept_ratio", &o.coarse_accept_ratio}, {"coarse_gate", &o.coarse_gate},
+        {"accept_segment_ratio", &o.accept_segment_ratio},
         {"segment_retry_ratio", &o.segment_retry_ratio}, {"segment_poor_ratio", &o.segment_poor_ratio},
         {"data_spacing", &o.data_spacing}, {"inlier_distance", &o.inlier_distance},
         {"segment.normal_min_dot", &o.segment.normal_min_dot}, {"segment.end_distance", &o.segment.end_distance},

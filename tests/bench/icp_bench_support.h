@@ -1,8 +1,10 @@
 // Shared by bench_icp and icp_accuracy: a body template built from the simulator's ground truth (the
 // true joint centres of the scan pose and a hull surface segmented by the skin's true vertex labels),
-// standing in for the template builder where a figure must not depend on it.
+// standing in for the template builder where a figure must not depend on it; and the template's
+// pose nearest a frame's true joint centres.
 #pragma once
 
+#include "icp/dof_shifting.h"
 #include "icp/point_tree.h"
 #include "rigs/atomic_file.h"
 #include "rigs/input_error.h"
@@ -10,14 +12,12 @@
 #include "sim/performer.h"
 #include "skeleton/body_template.h"
 #include "skeleton/humanoid.h"
-#include "icp/dof_shifting.h"
 #include "skeleton/kinematic_model.h"
 
 #include <Eigen/Geometry>
-#include <map>
-
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <string>
 #include <vector>
 
