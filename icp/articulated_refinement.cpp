@@ -37,6 +37,9 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
   return S;
 }
 
+// A search radius just above d: the point found at distance d is found again.
+float Above(float d) { return d * 1.0001f + 1e-7f; }
+
 Eigen::Isometry3d RotationAbout(const Eigen::Vector3d& c, const Eigen::Vector3d& w) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   const double th = w.norm();
@@ -63,11 +66,12 @@ RefineResult RefineArticulated(const IcpModel& model, const SparseData& data, co
 
   const int nd = int(data.points.size());
   std::vector<int> label(nd);
+  std::vector<int> prev_sample(nd, -1), prev_label(nd, -1), prev_model(nd, -1);
   std::vector<std::vector<int>> members(n);
   std::vector<Eigen::Vector3f> member_points;
   std::vector<Eigen::Vector3f> posed;
   std::vector<int> posed_segment;
-  std::vector<Pair> pairs;
+  std::vector<Pair> pairs, grouped;
   for (int it = 0; it < o.iterations; ++it) {
     // Posed samples of every segment, and the nearest segment of each data point.
     posed.clear();
@@ -91,14 +95,23 @@ RefineResult RefineArticulated(const IcpModel& model, const SparseData& data, co
     const int data_stride = std::max(1, (nd + budget - 1) / budget);
     for (int i = 0; i < nd; i += data_stride) {
       float d2;
-      const int k = posed_tree.Nearest(data.points[i], float(o.label_distance), &d2);
+      // The last iteration's answers bound this one's (the pose moved a little): a search that
+      // starts with a tight bound prunes most of the tree, and finds the same point.
+      float reach = float(o.label_distance);
+      if (prev_sample[i] >= 0) reach = std::min(reach, Above((data.points[i] - posed[prev_sample[i]]).norm()));
+      const int k = posed_tree.Nearest(data.points[i], reach, &d2);
+      prev_sample[i] = k;
       if (k < 0) continue;
       const int j = posed_segment[k];
       label[i] = j;
       // Data -> model: the nearest point of the labelled segment's full surface.
       const SegmentSurface& s = model.segment(j);
       const Eigen::Vector3f q = R[j].transpose() * (data.points[i] - t[j]);
-      const int m = s.tree.Nearest(q, float(o.gate), &d2);
+      reach = float(o.gate);
+      if (prev_label[i] == j && prev_model[i] >= 0) reach = std::min(reach, Above((q - s.points[prev_model[i]]).norm()));
+      const int m = s.tree.Nearest(q, reach, &d2);
+      prev_label[i] = j;
+      prev_model[i] = m;
       if (m < 0) continue;
       const Eigen::Vector3f nm = R[j] * s.normals[m];
       if (nm.dot(data.normals[i]) < o.normal_min_dot) continue;
@@ -131,7 +144,13 @@ RefineResult RefineArticulated(const IcpModel& model, const SparseData& data, co
     if (o.trim_fraction < 1.0) {
       // Trim per segment: each drops its own worst pairs (those near seams that the pose changed),
       // rather than the segments with the largest residuals losing all of theirs.
-      std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.segment < b.segment; });
+      // Grouped by segment, in their order within each (a counting sort: stable, linear).
+      std::vector<int> first(n + 1, 0);
+      for (const Pair& pr : pairs) ++first[pr.segment + 1];
+      for (int j = 0; j < n; ++j) first[j + 1] += first[j];
+      grouped.resize(pairs.size());
+      for (const Pair& pr : pairs) grouped[first[pr.segment]++] = pr;
+      pairs.swap(grouped);
       std::vector<Pair> kept;
       kept.reserve(pairs.size());
       for (std::size_t a = 0; a < pairs.size();) {

@@ -49,15 +49,34 @@ IcpBody Single(const SegmentSurface& s, const Eigen::Isometry3d& w) {
   return b;
 }
 
-// Final figures of a pose against all the data (no claims).
-void Evaluate(const FrameContext& ctx, FrameFit* fit) {
+// Share of the (thinned) data near the posed model: samples are spaced, so allow half a spacing.
+void ExplainData(const FrameContext& ctx, FrameFit* fit) {
+  std::vector<Eigen::Vector3f> posed;
+  posed.reserve(ctx.model.SampleCount());
+  for (int j = 0; j < ctx.model.kinematics().JointCount(); ++j) {
+    const SegmentSurface& s = ctx.model.segment(j);
+    const Eigen::Matrix3f R = fit->world_from_joint[j].linear().cast<float>();
+    const Eigen::Vector3f t = fit->world_from_joint[j].translation().cast<float>();
+    for (int k : s.samples) posed.push_back(R * s.points[k] + t);
+  }
+  const PointTree posed_tree(posed);
+  const float gate = float(ctx.options.inlier_distance + 0.5 * ctx.model.options().sample_spacing);
+  int explained = 0;
+  for (const Eigen::Vector3f& p : ctx.data.points) {
+    float d2;
+    if (posed_tree.Nearest(p, gate, &d2) >= 0) ++explained;
+  }
+  fit->data_explained = ctx.data.points.empty() ? 0.0 : double(explained) / double(ctx.data.points.size());
+}
+
+// Final figures of a pose against all the data (no claims); the data explained only when asked
+// (it is needed to compare hypotheses and for the answer, not to judge a first fit).
+void Evaluate(const FrameContext& ctx, FrameFit* fit, bool explain) {
   const KinematicModel& km = ctx.model.kinematics();
   const FrameFitOptions& o = ctx.options;
   const FrameDataView all = ctx.View(nullptr);
   int samples = 0, inliers = 0;
   double sq = 0;
-  std::vector<Eigen::Vector3f> posed;
-  posed.reserve(ctx.model.SampleCount());
   for (int j = 0; j < km.JointCount(); ++j) {
     const SegmentSurface& s = ctx.model.segment(j);
     const BodyFitResult e = EvaluateBody(Single(s, fit->world_from_joint[j]), all, ctx.InlierGate(),
@@ -70,22 +89,10 @@ void Evaluate(const FrameContext& ctx, FrameFit* fit) {
     samples += e.samples;
     inliers += e.inliers;
     sq += e.rms * e.rms * e.inliers;
-    const Eigen::Matrix3f R = fit->world_from_joint[j].linear().cast<float>();
-    const Eigen::Vector3f t = fit->world_from_joint[j].translation().cast<float>();
-    for (int k : s.samples) posed.push_back(R * s.points[k] + t);
   }
   fit->inlier_ratio = samples ? double(inliers) / samples : 0.0;
   fit->residual_rms = inliers ? std::sqrt(sq / inliers) : 0.0;
-  // Data explained: data points near the posed model (samples are spaced, so allow half a spacing).
-  const PointTree posed_tree(posed);
-  const float gate = float(o.inlier_distance + 0.5 * ctx.model.options().sample_spacing);
-  int sparse = 0, explained = 0;
-  for (const Eigen::Vector3f& p : ctx.data.points) {
-    ++sparse;
-    float d2;
-    if (posed_tree.Nearest(p, gate, &d2) >= 0) ++explained;
-  }
-  fit->data_explained = sparse ? double(explained) / sparse : 0.0;
+  if (explain) ExplainData(ctx, fit);
 }
 
 // Motion rotations to try for joint j, as a coarse grid over what its DOFs allow: the bone pointed
@@ -243,7 +250,7 @@ std::vector<Eigen::Isometry3d> SolveHierarchy(const FrameContext& ctx, const Hyp
 
 // From estimated placements to the result: DOF shifting and limits, forward kinematics, figures.
 FrameFit Finish(const FrameContext& ctx, const Hypothesis& h, const std::vector<Eigen::Isometry3d>& est,
-                const std::vector<SegmentFitSummary>& summaries) {
+                const std::vector<SegmentFitSummary>& summaries, bool explain) {
   const KinematicModel& km = ctx.model.kinematics();
   const int n = km.JointCount();
   FrameFit fit;
@@ -253,7 +260,7 @@ FrameFit Finish(const FrameContext& ctx, const Hypothesis& h, const std::vector<
   for (int j = 0; j < n; ++j) world_R[j] = est[j].linear();
   fit.pose = ShiftDofsToParents(km, est[0].translation(), world_R, ctx.options.dof, &fit.dof);
   fit.world_from_joint = ForwardKinematics(km, fit.pose);
-  Evaluate(ctx, &fit);
+  Evaluate(ctx, &fit, explain);
   return fit;
 }
 
@@ -519,6 +526,7 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
 
   // Each chosen hypothesis: full root fit and the hierarchy; the best is refined.
   int solved = 0;
+  // A refined fit is always explained (it may be the answer); an unrefined one only when compared.
   auto solve = [&](int i, bool refine, FrameFit* out) {
     distinct[i] = fit_root(distinct[i], options.root);
     std::vector<SegmentFitSummary> summaries;
@@ -526,7 +534,7 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
     ++solved;
     RefineResult rr;
     if (refine) rr = RefineArticulated(model, ctx.data, options.refine, &est);
-    *out = Finish(ctx, distinct[i], est, summaries);
+    *out = Finish(ctx, distinct[i], est, summaries, refine);
     out->refine = rr;
     return est;
   };
@@ -537,6 +545,10 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
     const int i = chosen[c];
     FrameFit f;
     std::vector<Eigen::Isometry3d> est = solve(i, chosen.size() == 1, &f);
+    if (best_i >= 0) {
+      if (c == 1) ExplainData(ctx, &best);
+      ExplainData(ctx, &f);
+    }
     if (best_i < 0 || Score(f) > Score(best)) {
       best = std::move(f);
       best_est = std::move(est);
@@ -553,7 +565,7 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
     std::vector<SegmentFitSummary> summaries = best.segments;
     best.refine = RefineArticulated(model, ctx.data, options.refine, &best_est);
     const RefineResult rr = best.refine;
-    best = Finish(ctx, distinct[best_i], best_est, summaries);
+    best = Finish(ctx, distinct[best_i], best_est, summaries, true);
     best.refine = rr;
   }
   SetStatus(options, km, &best);

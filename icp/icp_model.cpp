@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <unordered_map>
 
 namespace hullcap {
@@ -19,26 +20,49 @@ std::vector<int> SubsampleBySpacing(const std::vector<Eigen::Vector3f>& points, 
     int index;
     float d2;
   };
-  std::unordered_map<std::int64_t, Best> cells;
-  cells.reserve(points.size());
   const double inv = 1.0 / spacing;
-  for (int i = 0; i < int(points.size()); ++i) {
+  // Cell coordinates of every point (and its squared distance to the cell's centre, in cells).
+  std::vector<Eigen::Matrix<std::int64_t, 3, 1>> cell(points.size());
+  std::vector<float> d2(points.size());
+  Eigen::Matrix<std::int64_t, 3, 1> lo = Eigen::Matrix<std::int64_t, 3, 1>::Constant(INT64_MAX);
+  Eigen::Matrix<std::int64_t, 3, 1> hi = Eigen::Matrix<std::int64_t, 3, 1>::Constant(INT64_MIN);
+  for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d q = points[i].cast<double>() * inv;
-    const std::int64_t x = std::int64_t(std::floor(q.x())), y = std::int64_t(std::floor(q.y())),
-                       z = std::int64_t(std::floor(q.z()));
-    const std::int64_t key = ((x & 0x1FFFFF) << 42) | ((y & 0x1FFFFF) << 21) | (z & 0x1FFFFF);
-    const Eigen::Vector3d c(x + 0.5, y + 0.5, z + 0.5);
-    const float d2 = float((q - c).squaredNorm());
-    auto it = cells.find(key);
-    if (it == cells.end()) {
-      cells.emplace(key, Best{i, d2});
-    } else if (d2 < it->second.d2) {
-      it->second = Best{i, d2};
-    }
+    cell[i] = {std::int64_t(std::floor(q.x())), std::int64_t(std::floor(q.y())), std::int64_t(std::floor(q.z()))};
+    const Eigen::Vector3d c(cell[i].x() + 0.5, cell[i].y() + 0.5, cell[i].z() + 0.5);
+    d2[i] = float((q - c).squaredNorm());
+    lo = lo.cwiseMin(cell[i]);
+    hi = hi.cwiseMax(cell[i]);
   }
   std::vector<int> out;
-  out.reserve(cells.size());
-  for (const auto& kv : cells) out.push_back(kv.second.index);
+  if (points.empty()) return out;
+  // One slot per cell of the bounding box when that is compact (a body's hull is), else a hash map.
+  const Eigen::Matrix<std::int64_t, 3, 1> dim = hi - lo + Eigen::Matrix<std::int64_t, 3, 1>::Ones();
+  const double cells = double(dim.x()) * double(dim.y()) * double(dim.z());
+  if (cells <= 16.0 * double(points.size()) + (1 << 20)) {
+    std::vector<int> best(std::size_t(cells), -1);
+    for (int i = 0; i < int(points.size()); ++i) {
+      const Eigen::Matrix<std::int64_t, 3, 1> c = cell[i] - lo;
+      int& b = best[std::size_t((c.z() * dim.y() + c.y()) * dim.x() + c.x())];
+      if (b < 0 || d2[i] < d2[b]) b = i;
+    }
+    for (int b : best)
+      if (b >= 0) out.push_back(b);
+  } else {
+    std::unordered_map<std::int64_t, Best> map;
+    map.reserve(points.size());
+    for (int i = 0; i < int(points.size()); ++i) {
+      const std::int64_t key =
+          ((cell[i].x() & 0x1FFFFF) << 42) | ((cell[i].y() & 0x1FFFFF) << 21) | (cell[i].z() & 0x1FFFFF);
+      auto it = map.find(key);
+      if (it == map.end()) {
+        map.emplace(key, Best{i, d2[i]});
+      } else if (d2[i] < it->second.d2) {
+        it->second = Best{i, d2[i]};
+      }
+    }
+    for (const auto& kv : map) out.push_back(kv.second.index);
+  }
   std::sort(out.begin(), out.end());
   return out;
 }
