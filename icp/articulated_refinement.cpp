@@ -19,6 +19,7 @@ std::string RefineOptions::Check() const {
   if (!(robust_scale >= 0)) return "'robust_scale' must be >= 0.";
   if (coarse_iterations < 0) return "'coarse_iterations' must be >= 0.";
   if (coarse_data_points < 1) return "'coarse_data_points' must be at least 1.";
+  if (label_every < 1) return "'label_every' must be at least 1.";
   if (!(converged_angle >= 0) || !(converged_shift >= 0)) return "'converged_angle' and 'converged_shift' must be >= 0.";
   return "";
 }
@@ -72,44 +73,68 @@ RefineResult RefineArticulated(const IcpModel& model, const SparseData& data, co
   std::vector<Eigen::Vector3f> posed;
   std::vector<int> posed_segment;
   std::vector<Pair> pairs, grouped;
+  std::vector<PointTree> own(n);
+  int label_stride = 0, labelled_at = 0;
   for (int it = 0; it < o.iterations; ++it) {
-    // Posed samples of every segment, and the nearest segment of each data point.
-    posed.clear();
-    posed_segment.clear();
     std::vector<Eigen::Matrix3f> R(n);
     std::vector<Eigen::Vector3f> t(n);
     for (int j = 0; j < n; ++j) {
       R[j] = (*wj)[j].linear().cast<float>();
       t[j] = (*wj)[j].translation().cast<float>();
-      const SegmentSurface& s = model.segment(j);
-      const std::size_t stride = std::max<std::size_t>(1, (s.samples.size() + o.max_samples - 1) / o.max_samples);
-      for (std::size_t q = 0; q < s.samples.size(); q += stride) {
-        posed.push_back(R[j] * s.points[s.samples[q]] + t[j]);
-        posed_segment.push_back(j);
-      }
     }
-    const PointTree posed_tree(posed);
-    pairs.clear();
-    std::fill(label.begin(), label.end(), -1);
     const int budget = it < o.coarse_iterations ? o.coarse_data_points : o.max_data_points;
     const int data_stride = std::max(1, (nd + budget - 1) / budget);
+    // Labels move only at the seams from one iteration to the next, so they (and the trees of each
+    // label's points) are renewed every label_every iterations, and whenever the data budget changes.
+    const bool relabel = it == 0 || data_stride != label_stride || it - labelled_at >= o.label_every;
+    if (relabel) {
+      label_stride = data_stride;
+      labelled_at = it;
+      // Posed samples of every segment, and the nearest segment of each data point.
+      posed.clear();
+      posed_segment.clear();
+      for (int j = 0; j < n; ++j) {
+        const SegmentSurface& s = model.segment(j);
+        const std::size_t stride = std::max<std::size_t>(1, (s.samples.size() + o.max_samples - 1) / o.max_samples);
+        for (std::size_t q = 0; q < s.samples.size(); q += stride) {
+          posed.push_back(R[j] * s.points[s.samples[q]] + t[j]);
+          posed_segment.push_back(j);
+        }
+      }
+      const PointTree posed_tree(posed);
+      std::fill(label.begin(), label.end(), -1);
+      for (int i = 0; i < nd; i += data_stride) {
+        float d2;
+        // The last labelling's answers bound this one's (the pose moved a little): a search that
+        // starts with a tight bound prunes most of the tree, and finds the same point.
+        float reach = float(o.label_distance);
+        if (prev_sample[i] >= 0) reach = std::min(reach, Above((data.points[i] - posed[prev_sample[i]]).norm()));
+        const int k = posed_tree.Nearest(data.points[i], reach, &d2);
+        prev_sample[i] = k;
+        if (k >= 0) label[i] = posed_segment[k];
+      }
+      // Model -> data within the segment's own label: one small tree per segment over its labelled
+      // points (a masked search of the whole tree would wade through everyone else's points).
+      for (auto& v : members) v.clear();
+      for (int i = 0; i < nd; ++i)
+        if (label[i] >= 0) members[label[i]].push_back(i);
+      for (int j = 0; j < n; ++j) {
+        member_points.clear();
+        for (int i : members[j]) member_points.push_back(data.points[i]);
+        own[j] = PointTree(member_points);
+      }
+    }
+    pairs.clear();
     for (int i = 0; i < nd; i += data_stride) {
-      float d2;
-      // The last iteration's answers bound this one's (the pose moved a little): a search that
-      // starts with a tight bound prunes most of the tree, and finds the same point.
-      float reach = float(o.label_distance);
-      if (prev_sample[i] >= 0) reach = std::min(reach, Above((data.points[i] - posed[prev_sample[i]]).norm()));
-      const int k = posed_tree.Nearest(data.points[i], reach, &d2);
-      prev_sample[i] = k;
-      if (k < 0) continue;
-      const int j = posed_segment[k];
-      label[i] = j;
-      // Data -> model: the nearest point of the labelled segment's full surface.
+      const int j = label[i];
+      if (j < 0) continue;
+      // Data -> model: the nearest point of the labelled segment's surface (its pairing subset).
       const SegmentSurface& s = model.segment(j);
       const Eigen::Vector3f q = R[j].transpose() * (data.points[i] - t[j]);
-      reach = float(o.gate);
+      float reach = float(o.gate), d2;
       if (prev_label[i] == j && prev_model[i] >= 0) reach = std::min(reach, Above((q - s.points[prev_model[i]]).norm()));
-      const int m = s.tree.Nearest(q, reach, &d2);
+      int m = s.pairing_tree.Nearest(q, reach, &d2);
+      if (m >= 0) m = s.pairing[m];
       prev_label[i] = j;
       prev_model[i] = m;
       if (m < 0) continue;
@@ -117,23 +142,15 @@ RefineResult RefineArticulated(const IcpModel& model, const SparseData& data, co
       if (nm.dot(data.normals[i]) < o.normal_min_dot) continue;
       pairs.push_back({j, R[j] * s.points[m] + t[j], data.points[i], nm, d2});
     }
-    // Model -> data within the segment's own label: one small tree per segment over its labelled
-    // points (a masked search of the whole tree would wade through everyone else's points).
-    for (auto& v : members) v.clear();
-    for (int i = 0; i < nd; ++i)
-      if (label[i] >= 0) members[label[i]].push_back(i);
     for (int j = 0; j < n; ++j) {
       if (members[j].empty()) continue;
-      member_points.clear();
-      for (int i : members[j]) member_points.push_back(data.points[i]);
-      const PointTree own(member_points);
       const SegmentSurface& s = model.segment(j);
       const std::size_t stride = std::max<std::size_t>(1, (s.samples.size() + o.max_samples - 1) / o.max_samples);
       for (std::size_t q = 0; q < s.samples.size(); q += stride) {
         const int k = s.samples[q];
         const Eigen::Vector3f x = R[j] * s.points[k] + t[j];
         float d2;
-        const int local = own.Nearest(x, float(o.gate), &d2);
+        const int local = own[j].Nearest(x, float(o.gate), &d2);
         if (local < 0) continue;
         const int i = members[j][local];
         if ((R[j] * s.normals[k]).dot(data.normals[i]) < o.normal_min_dot) continue;

@@ -37,6 +37,9 @@ struct RefineOptions {
   // fewer pairs to move right); the rest use max_data_points. coarse_iterations in [0, iterations].
   int coarse_iterations = 4;
   int coarse_data_points = 1500;     // >= 1
+  // Data points are labelled afresh every label_every iterations (and when the budget changes);
+  // between, the labels of the last labelling are kept. >= 1; 1 = every iteration.
+  int label_every = 2;
   double converged_angle = 5e-4;     // radians: stop when no joint turns more than this ...
   double converged_shift = 1e-4;     // ... and the root moves less than this (metres)
   std::string Check() const;         // empty when valid, else a sentence naming the field

@@ -12,6 +12,7 @@ namespace hullcap {
 std::string IcpModelOptions::Check() const {
   if (!(sample_spacing > 0 && sample_spacing < 1)) return "'sample_spacing' must be in (0, 1) metres.";
   if (min_samples < 1) return "'min_samples' must be at least 1.";
+  if (!(pairing_spacing >= 0 && pairing_spacing < 1)) return "'pairing_spacing' must be in [0, 1) metres.";
   return "";
 }
 
@@ -97,6 +98,16 @@ IcpModel IcpModel::Prepare(const BodyTemplate& body, const IcpModelOptions& opti
       s.samples = SubsampleBySpacing(s.points, spacing);
     }
     s.tree = PointTree(s.points);
+    if (options.pairing_spacing > 0) {
+      s.pairing = SubsampleBySpacing(s.points, options.pairing_spacing);
+    } else {
+      s.pairing.resize(s.points.size());
+      for (std::size_t k = 0; k < s.points.size(); ++k) s.pairing[k] = int(k);
+    }
+    std::vector<Eigen::Vector3f> paired;
+    paired.reserve(s.pairing.size());
+    for (int k : s.pairing) paired.push_back(s.points[k]);
+    s.pairing_tree = PointTree(paired);
     Eigen::Vector3f lo = s.points[0], hi = s.points[0];
     for (const Eigen::Vector3f& p : s.points) {
       lo = lo.cwiseMin(p);

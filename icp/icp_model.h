@@ -16,6 +16,10 @@ namespace hullcap {
 
 struct IcpModelOptions {
   double sample_spacing = 0.02;  // metres: spacing of the model-to-data subsample per segment, > 0
+  // metres: spacing of the subsample the articulated refinement pairs data points with (its
+  // data-to-model pairs); 0 = every template point. The plane through a neighbour a few mm along the
+  // surface is the same plane, so a sparser set answers as well, sooner. >= 0, below 1.
+  double pairing_spacing = 0.007;
   int min_samples = 40;          // per segment: at least this many samples (or all points), >= 1
   std::string Check() const;     // empty when valid, else a sentence naming the field
 };
@@ -25,6 +29,8 @@ struct SegmentSurface {
   std::vector<Eigen::Vector3f> normals;  // unit, same frame
   std::vector<int> samples;              // indices into points: the model-to-data subsample
   PointTree tree;                        // over points
+  std::vector<int> pairing;              // indices into points: the refinement's data-to-model subset
+  PointTree pairing_tree;                // over those points (its indices are into pairing)
   Eigen::Vector3f centre = Eigen::Vector3f::Zero();  // bounding sphere of points, fixed frame
   float radius = 0;                                  // metres
 };

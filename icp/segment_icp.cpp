@@ -145,6 +145,11 @@ Eigen::Isometry3d SolveStep(const std::vector<Pair>& pairs, IcpMotion motion, co
   const double wpp = s.point_to_point_weight;
   Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
   if (pairs.empty()) return step;
+  // The point-to-point term's Jacobian is -[a]x (rotation) or [-[a]x, I] (free motion), so its
+  // normal equations are sums of |a|^2, a a^T, a, a x e and e: accumulated per pair, assembled once.
+  double a2 = 0;
+  Eigen::Matrix3d aa = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d a_sum = Eigen::Vector3d::Zero(), axe = Eigen::Vector3d::Zero(), e_sum = Eigen::Vector3d::Zero();
   if (motion == IcpMotion::kRotationAboutPivot) {
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
@@ -154,13 +159,15 @@ Eigen::Isometry3d SolveStep(const std::vector<Pair>& pairs, IcpMotion motion, co
       const Eigen::Vector3d n = pr.n.cast<double>();
       const Eigen::Vector3d J = a.cross(n);
       const double r = e.dot(n);
-      H += J * J.transpose();
+      H.noalias() += J * J.transpose();
       g += J * r;
-      if (wpp > 0) {
-        const Eigen::Matrix3d Jp = -Skew(a);
-        H += wpp * Jp.transpose() * Jp;
-        g += wpp * Jp.transpose() * e;
-      }
+      a2 += a.squaredNorm();
+      aa.noalias() += a * a.transpose();
+      axe += a.cross(e);
+    }
+    if (wpp > 0) {
+      H += wpp * (a2 * Eigen::Matrix3d::Identity() - aa);
+      g += wpp * axe;
     }
     H.diagonal().array() += s.damping * H.trace() / 3.0 + 1e-12;
     const Eigen::Vector3d w = -H.ldlt().solve(g);
@@ -180,14 +187,22 @@ Eigen::Isometry3d SolveStep(const std::vector<Pair>& pairs, IcpMotion motion, co
     const Eigen::Vector3d n = pr.n.cast<double>();
     Eigen::Matrix<double, 6, 1> J;
     J << a.cross(n), n;
-    H += J * J.transpose();
+    H.noalias() += J * J.transpose();
     g += J * e.dot(n);
-    if (wpp > 0) {
-      Eigen::Matrix<double, 3, 6> Jp;
-      Jp << -Skew(a), Eigen::Matrix3d::Identity();
-      H += wpp * Jp.transpose() * Jp;
-      g += wpp * Jp.transpose() * e;
-    }
+    a2 += a.squaredNorm();
+    aa.noalias() += a * a.transpose();
+    a_sum += a;
+    axe += a.cross(e);
+    e_sum += e;
+  }
+  if (wpp > 0) {
+    // [-[a]x, I]^T [-[a]x, I] = [[|a|^2 I - a a^T, [a]x], [-[a]x, I]], and its transpose times e is [a x e; e].
+    H.topLeftCorner<3, 3>() += wpp * (a2 * Eigen::Matrix3d::Identity() - aa);
+    H.topRightCorner<3, 3>() += wpp * Skew(a_sum);
+    H.bottomLeftCorner<3, 3>() -= wpp * Skew(a_sum);
+    H.bottomRightCorner<3, 3>() += wpp * double(pairs.size()) * Eigen::Matrix3d::Identity();
+    g.head<3>() += wpp * axe;
+    g.tail<3>() += wpp * e_sum;
   }
   H.diagonal().array() += s.damping * H.trace() / 6.0 + 1e-12;
   const Eigen::Matrix<double, 6, 1> x = -H.ldlt().solve(g);

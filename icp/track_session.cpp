@@ -74,7 +74,9 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
   j["frame_count"] = o.frame_count;
   j["hull_dir"] = o.hull_dir;
   j["out_dir"] = o.out_dir;
-  j["model"] = {{"sample_spacing", o.model.sample_spacing}, {"min_samples", o.model.min_samples}};
+  j["model"] = {{"sample_spacing", o.model.sample_spacing},
+                {"min_samples", o.model.min_samples},
+                {"pairing_spacing", o.model.pairing_spacing}};
   j["fit"] = {{"root", ScheduleJson(f.root)},
               {"segment", ScheduleJson(f.segment)},
               {"root_yaw_candidates", f.root_yaw_candidates},
@@ -103,6 +105,7 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
                 {"point_to_point_weight", f.refine.point_to_point_weight}, {"damping", f.refine.damping},
                 {"max_samples", f.refine.max_samples}, {"max_data_points", f.refine.max_data_points},
                 {"coarse_iterations", f.refine.coarse_iterations}, {"coarse_data_points", f.refine.coarse_data_points},
+                {"label_every", f.refine.label_every},
                 {"converged_angle", f.refine.converged_angle}, {"converged_shift", f.refine.converged_shift}}},
               {"dof", {{"direction_weight", f.dof.direction_weight}, {"enforce_limits", f.dof.enforce_limits}}}};
   return j.dump(1) + "\n";

@@ -270,7 +270,7 @@ int main(int argc, char** argv) {
         {"segment.max_data_points", &o.segment.max_data_points}, {"root.max_iterations", &o.root.max_iterations},
         {"refine.iterations", &o.refine.iterations}, {"refine.max_samples", &o.refine.max_samples},
         {"refine.max_data_points", &o.refine.max_data_points}, {"refine.coarse_iterations", &o.refine.coarse_iterations},
-        {"refine.coarse_data_points", &o.refine.coarse_data_points}};
+        {"refine.coarse_data_points", &o.refine.coarse_data_points}, {"refine.label_every", &o.refine.label_every}};
     std::map<std::string, bool*> b = {{"recover", &o.recover}, {"segment.data_to_model", &o.segment.data_to_model}};
     for (const std::string& kv : sets) {
       const std::size_t eq = kv.find('=');

@@ -182,9 +182,43 @@ TEST_F(HierarchicalIcpTest, OptionsNameTheWrongField) {
   o.root_trunk_segments = -1;
   EXPECT_NE(o.Check().find("root_trunk_segments"), std::string::npos);
   o = FrameFitOptions{};
+  o.refine.label_every = 0;
+  EXPECT_NE(o.Check().find("label_every"), std::string::npos);
+  o = FrameFitOptions{};
   o.accept_segment_ratio = 1.5;
   EXPECT_NE(o.Check().find("accept_segment_ratio"), std::string::npos);
   EXPECT_THROW(FitFrame(*model_, {}, {}, o), InputError);
+  IcpModelOptions mo;
+  mo.pairing_spacing = -0.01;
+  EXPECT_NE(mo.Check().find("pairing_spacing"), std::string::npos);
+}
+
+// The refinement's economies (labels renewed every other iteration, data paired with a sparser
+// subset of the template) land where labelling every iteration against every template point does.
+TEST_F(HierarchicalIcpTest, RefinementEconomiesKeepThePose) {
+  const KinematicModel& m = body_->model;
+  IcpModelOptions dense;
+  dense.pairing_spacing = 0;
+  const IcpModel every_point = IcpModel::Prepare(MakeSyntheticTemplate(*body_), dense);
+  FrameFitOptions every_iteration;
+  every_iteration.refine.label_every = 1;
+  std::mt19937 rng(99);
+  for (int t = 0; t < 3; ++t) {
+    const BodyPose truth = RandomPose(*body_, RandomPoseOptions{}, rng);
+    const TemplateSurface data = SampleSyntheticSurface(*body_, truth, 0.01, 2000 + t);
+    const FrameFit quick = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{});
+    const FrameFit full = FitFrame(every_point, data.positions, data.normals, every_iteration);
+    ASSERT_EQ(quick.status, FitStatus::kOk) << quick.Summary();
+    ASSERT_EQ(full.status, FitStatus::kOk) << full.Summary();
+    for (int i = 0; i < m.JointCount(); ++i) {
+      const double dir =
+          std::acos(std::min(1.0, BoneDirectionWorld(quick.world_from_joint, i).dot(BoneDirectionWorld(full.world_from_joint, i)))) *
+          kRadToDeg;
+      EXPECT_LT(dir, 0.5) << "pose " << t << " " << m.name(i);
+      EXPECT_LT((quick.world_from_joint[i].translation() - full.world_from_joint[i].translation()).norm(), 0.003)
+          << "pose " << t << " " << m.name(i);
+    }
+  }
 }
 
 }  // namespace
