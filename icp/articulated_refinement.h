@@ -3,12 +3,13 @@
 // corrected by its children's points instead of being passed down the chain. Not in the paper: the
 // hierarchy gives the starting pose (and the robustness); this removes the error it accumulates.
 //
-// Each iteration labels every sparse data point with the segment whose posed surface is nearest
-// (normals agreeing), then pairs data -> model within the label and model -> data (each segment's
-// samples to the nearest data point of its own label), trims, and solves the linearised
-// point-to-plane (+ small point-to-point) problem for all joints together. A point on segment j
-// moves with the root's translation and the rotations of j and all its ancestors about their
-// centres, which keeps every child's centre on its parent.
+// Each data point (of an evenly strided budget) is labelled with the segment whose posed surface is
+// nearest, the labels renewed every label_every iterations. Each iteration pairs data -> model within
+// the label (against the segment's pairing subset, IcpModelOptions::pairing_spacing) and model ->
+// data (each segment's samples to the nearest data point of its own label), trims, and solves the
+// linearised point-to-plane (+ small point-to-point) problem for all joints together. A point on
+// segment j moves with the root's translation and the rotations of j and all its ancestors about
+// their centres, which keeps every child's centre on its parent.
 #pragma once
 
 #include "icp/icp_model.h"
