@@ -50,21 +50,31 @@ IcpBody Single(const SegmentSurface& s, const Eigen::Isometry3d& w) {
 }
 
 // Share of the (thinned) data near the posed model: samples are spaced, so allow half a spacing.
+// Each data point is tried against the segments whose bounding sphere reaches it, in the segment's
+// own frame (its sample tree is built once), until one has a sample near it.
 void ExplainData(const FrameContext& ctx, FrameFit* fit) {
-  std::vector<Eigen::Vector3f> posed;
-  posed.reserve(ctx.model.SampleCount());
-  for (int j = 0; j < ctx.model.kinematics().JointCount(); ++j) {
-    const SegmentSurface& s = ctx.model.segment(j);
-    const Eigen::Matrix3f R = fit->world_from_joint[j].linear().cast<float>();
-    const Eigen::Vector3f t = fit->world_from_joint[j].translation().cast<float>();
-    for (int k : s.samples) posed.push_back(R * s.points[k] + t);
-  }
-  const PointTree posed_tree(posed);
+  const int n = ctx.model.kinematics().JointCount();
   const float gate = float(ctx.options.inlier_distance + 0.5 * ctx.model.options().sample_spacing);
+  std::vector<Eigen::Matrix3f> R(n);
+  std::vector<Eigen::Vector3f> t(n), centre(n);
+  std::vector<float> reach2(n);
+  for (int j = 0; j < n; ++j) {
+    const SegmentSurface& s = ctx.model.segment(j);
+    R[j] = fit->world_from_joint[j].linear().cast<float>();
+    t[j] = fit->world_from_joint[j].translation().cast<float>();
+    centre[j] = R[j] * s.centre + t[j];
+    reach2[j] = s.samples.empty() ? -1.0f : (s.radius + gate) * (s.radius + gate);
+  }
   int explained = 0;
   for (const Eigen::Vector3f& p : ctx.data.points) {
-    float d2;
-    if (posed_tree.Nearest(p, gate, &d2) >= 0) ++explained;
+    for (int j = 0; j < n; ++j) {
+      if ((p - centre[j]).squaredNorm() >= reach2[j]) continue;
+      float d2;
+      if (ctx.model.segment(j).sample_tree.Nearest(R[j].transpose() * (p - t[j]), gate, &d2) >= 0) {
+        ++explained;
+        break;
+      }
+    }
   }
   fit->data_explained = ctx.data.points.empty() ? 0.0 : double(explained) / double(ctx.data.points.size());
 }

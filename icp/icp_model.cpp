@@ -98,6 +98,10 @@ IcpModel IcpModel::Prepare(const BodyTemplate& body, const IcpModelOptions& opti
       s.samples = SubsampleBySpacing(s.points, spacing);
     }
     s.tree = PointTree(s.points);
+    std::vector<Eigen::Vector3f> sampled;
+    sampled.reserve(s.samples.size());
+    for (int k : s.samples) sampled.push_back(s.points[k]);
+    s.sample_tree = PointTree(sampled);
     if (options.pairing_spacing > 0) {
       s.pairing = SubsampleBySpacing(s.points, options.pairing_spacing);
     } else {

@@ -28,6 +28,7 @@ struct SegmentSurface {
   std::vector<Eigen::Vector3f> points;   // the segment's template points in its fixed frame, metres
   std::vector<Eigen::Vector3f> normals;  // unit, same frame
   std::vector<int> samples;              // indices into points: the model-to-data subsample
+  PointTree sample_tree;                 // over the samples' points (its indices are into samples)
   PointTree tree;                        // over points
   std::vector<int> pairing;              // indices into points: the refinement's data-to-model subset
   PointTree pairing_tree;                // over those points (its indices are into pairing)
