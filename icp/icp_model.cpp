@@ -68,6 +68,18 @@ std::vector<int> SubsampleBySpacing(const std::vector<Eigen::Vector3f>& points, 
   return out;
 }
 
+namespace {
+
+// A tree over the points at `indices` (its indices are positions in `indices`).
+PointTree TreeOf(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& indices) {
+  std::vector<Eigen::Vector3f> subset;
+  subset.reserve(indices.size());
+  for (int k : indices) subset.push_back(points[k]);
+  return PointTree(subset);
+}
+
+}  // namespace
+
 IcpModel IcpModel::Prepare(const BodyTemplate& body, const IcpModelOptions& options) {
   const std::string opt = options.Check();
   if (!opt.empty()) throw InputError("ICP model options: " + opt);
@@ -98,20 +110,14 @@ IcpModel IcpModel::Prepare(const BodyTemplate& body, const IcpModelOptions& opti
       s.samples = SubsampleBySpacing(s.points, spacing);
     }
     s.tree = PointTree(s.points);
-    std::vector<Eigen::Vector3f> sampled;
-    sampled.reserve(s.samples.size());
-    for (int k : s.samples) sampled.push_back(s.points[k]);
-    s.sample_tree = PointTree(sampled);
+    s.sample_tree = TreeOf(s.points, s.samples);
     if (options.pairing_spacing > 0) {
       s.pairing = SubsampleBySpacing(s.points, options.pairing_spacing);
     } else {
       s.pairing.resize(s.points.size());
       for (std::size_t k = 0; k < s.points.size(); ++k) s.pairing[k] = int(k);
     }
-    std::vector<Eigen::Vector3f> paired;
-    paired.reserve(s.pairing.size());
-    for (int k : s.pairing) paired.push_back(s.points[k]);
-    s.pairing_tree = PointTree(paired);
+    s.pairing_tree = TreeOf(s.points, s.pairing);
     Eigen::Vector3f lo = s.points[0], hi = s.points[0];
     for (const Eigen::Vector3f& p : s.points) {
       lo = lo.cwiseMin(p);
