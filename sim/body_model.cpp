@@ -74,13 +74,19 @@ BodyModel MakeBodyModel(const PerformerOptions& o) {
   BodyModel m;
   Variation var(o.seed);
   // Length factors, shared left/right (a symmetric body).
-  const double f_thigh = var.Factor(0.025), f_shank = var.Factor(0.025), f_trunk = var.Factor(0.02),
-               f_neck = var.Factor(0.03), f_head = var.Factor(0.02), f_uparm = var.Factor(0.025),
-               f_forearm = var.Factor(0.025), f_hand = var.Factor(0.03), f_foot = var.Factor(0.03),
-               f_hipw = var.Factor(0.03), f_shoulderw = var.Factor(0.03);
+  // The seeded draws come first and always in this order, so a seed gives the same body whatever
+  // the explicit proportions; those multiply the draws.
+  const BodyProportions& pr = o.proportions;
+  const double f_thigh = var.Factor(0.025) * pr.thigh, f_shank = var.Factor(0.025) * pr.shank,
+               f_trunk = var.Factor(0.02) * pr.trunk, f_neck = var.Factor(0.03) * pr.neck,
+               f_head = var.Factor(0.02) * pr.head, f_uparm = var.Factor(0.025) * pr.upper_arm,
+               f_forearm = var.Factor(0.025) * pr.forearm, f_hand = var.Factor(0.03) * pr.hand,
+               f_foot = var.Factor(0.03) * pr.foot, f_hipw = var.Factor(0.03) * pr.hip_width,
+               f_shoulderw = var.Factor(0.03) * pr.shoulder_width;
   // Girths: build 0 (slim) .. 1 (heavy); build 0.4 is the average of the ratios below.
-  const double g_torso = (0.86 + 0.36 * o.build) * var.Factor(0.03);
-  const double g_limb = (0.90 + 0.25 * o.build) * var.Factor(0.03);
+  const double g_torso = (0.86 + 0.36 * o.build) * var.Factor(0.03) * pr.torso_girth;
+  const double g_limb = (0.90 + 0.25 * o.build) * var.Factor(0.03) * pr.limb_girth;
+  const double depth = pr.trunk_depth;  // scales the torso's front-to-back flattening
   const double belly = 0.15 * (o.build - 0.4);
 
   // Segment ratios of standing height H (Winter 2009, Fig. 4.1): ankle 0.039, knee 0.285, hip
@@ -154,11 +160,15 @@ BodyModel MakeBodyModel(const PerformerOptions& o) {
   const double hw = f_hipw, sw = f_shoulderw;
   // Torso, front-to-back flattened.
   add(SimSegment::kHips, V(-0.040 * hw, 0.005, 0.0), V(0.040 * hw, 0.005, 0.0), 0.056, 0.056, g_torso);
-  for (double sx : {-1.0, 1.0})  // buttocks
-    add(SimSegment::kHips, V(sx * 0.045 * hw, 0.022, -0.005), V(sx * 0.047 * hw, 0.020, -0.045), 0.050, 0.044, g_torso);
-  add(SimSegment::kHips, V(0, 0, 0.0), V(0, 0, 0.060), 0.080, 0.079, g_torso, Y, 0.72);
-  add(SimSegment::kSpine, V(0, -0.012, 0.0), V(0, -0.012, 0.090 * f_trunk), 0.079, 0.083, g_torso, Y, 0.70 + belly);
-  add(SimSegment::kChest, V(0, -0.005, 0.0), V(0, -0.005, 0.065 * f_trunk), 0.086 * sw, 0.088 * sw, g_torso, Y, 0.68);
+  // Buttocks. Their fold ends about where the thighs part (the crotch), 0.05 H below the hip joint
+  // centres as in adults (ANSUR II crotch height ~0.48 H, Winter's hip joint 0.530 H).
+  for (double sx : {-1.0, 1.0})
+    add(SimSegment::kHips, V(sx * 0.045 * hw, 0.022, -0.005), V(sx * 0.047 * hw, 0.020, -0.020), 0.050, 0.042, g_torso);
+  add(SimSegment::kHips, V(0, 0, 0.0), V(0, 0, 0.060), 0.080, 0.079, g_torso, Y, 0.72 * depth);
+  add(SimSegment::kSpine, V(0, -0.012, 0.0), V(0, -0.012, 0.090 * f_trunk), 0.079, 0.083, g_torso, Y,
+      (0.70 + belly) * depth);
+  add(SimSegment::kChest, V(0, -0.005, 0.0), V(0, -0.005, 0.065 * f_trunk), 0.086 * sw, 0.088 * sw, g_torso, Y,
+      0.68 * depth);
   add(SimSegment::kNeck, V(0, 0, -0.010), V(0, -0.008, 0.075 * f_neck), 0.034, 0.031, g_torso);
   // Head: cranium, jaw, nose (the nose marks the front).
   add(SimSegment::kHead, V(0, -0.015, 0.035 * f_head), V(0, -0.015, 0.055 * f_head), 0.055 * f_head, 0.053 * f_head,
@@ -178,7 +188,10 @@ BodyModel MakeBodyModel(const PerformerOptions& o) {
     add(hand, V(0, 0, -0.015 * f_hand), V(0, 0, -0.083 * f_hand), 0.025 * f_hand, 0.021 * f_hand, 1.0, X, 0.36);
     const SimSegment up = side == 0 ? SimSegment::kLeftUpLeg : SimSegment::kRightUpLeg;
     const SimSegment leg = SimSegment(S(up) + 1), foot = SimSegment(S(up) + 2);
-    add(up, V(0, 0, 0), V(0, 0, -0.245 * f_thigh), 0.055, 0.034, g_limb);
+    // Thigh: its flesh at the top is centred over the femoral shaft, lateral of the hip joint (the
+    // femoral neck angles the shaft outward), so the thighs part about 0.05 H below the hip joint
+    // centres (the crotch) rather than sharing the joint's sphere.
+    add(up, V(sx * 0.012, 0, -0.004), V(0, 0, -0.245 * f_thigh), 0.049, 0.034, g_limb);
     add(leg, V(0, 0, 0), V(0, 0, -0.246 * f_shank), 0.034, 0.021, g_limb);
     add(leg, V(0, 0.008, -0.050 * f_shank), V(0, 0.004, -0.140 * f_shank), 0.035, 0.029, g_limb);
     // Foot and toes: flattened top to bottom, soles at the floor at rest.

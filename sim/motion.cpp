@@ -301,6 +301,36 @@ Frame ArmAgainstTorso(double t) {
   return f;
 }
 
+// A range-of-motion trial, as marker systems record one to find joint centres functionally: for
+// 6 s both arms circle (abduction 15-80 degrees, flexion +-35) while the elbows bend 10-110
+// degrees; the left leg swings and bends in the first half, the right in the second (hip flexion
+// -25..45, abduction 0-25, knee 5-70), the standing leg straight, the trunk still.
+Frame RangeOfMotion(double t) {
+  Frame f;
+  f.a = Neutral();
+  const double w = 2 * kPi / 2.0;
+  for (int s = 0; s < 2; ++s) {
+    const double phase = s == 0 ? 0.0 : 0.5 * kPi;
+    f.a[Arm(s, kArmAbd)] = 47.5 + 32.5 * std::sin(w * t + phase);
+    f.a[Arm(s, kArmFlex)] = 35 * std::cos(w * t + phase);
+    f.a[Arm(s, kArmRot)] = 20 * std::sin(0.5 * w * t);
+    f.a[Arm(s, kElbow)] = 60 + 50 * std::sin(1.6 * w * t + phase);
+    f.a[Arm(s, kWrist)] = 20 * std::sin(1.3 * w * t);
+  }
+  const int swing = t < 3.0 ? 0 : 1;
+  const double u = t < 3.0 ? t : t - 3.0;
+  // Ease in and out of each leg's swing over its 3 s.
+  const double env = std::sin(kPi * std::clamp(u / 3.0, 0.0, 1.0));
+  const double wl = 2 * w;  // the leg circles once a second
+  f.a[Leg(swing, kHipFlex)] = env * (10 + 35 * std::sin(wl * u));
+  f.a[Leg(swing, kHipAbd)] = 2.5 + env * 12.5 * (1 - std::cos(wl * u));
+  f.a[Leg(swing, kHipRot)] = env * 15 * std::sin(0.5 * wl * u);
+  f.a[Leg(swing, kKnee)] = 5 + env * 65 * 0.5 * (1 - std::cos(1.5 * wl * u));
+  f.root = Root::kFree;
+  f.flat_feet = false;
+  return f;
+}
+
 }  // namespace
 
 const char* MotionName(Motion m) {
@@ -312,21 +342,58 @@ const char* MotionName(Motion m) {
     case Motion::kSquatLift: return "squat_lift";
     case Motion::kTurn: return "turn";
     case Motion::kArmAgainstTorso: return "arm_against_torso";
+    case Motion::kRangeOfMotion: return "range_of_motion";
   }
   return "?";
 }
 
 Motion ParseMotion(const std::string& name) {
   for (Motion m : {Motion::kScanPose, Motion::kWalkInPlace, Motion::kWalkPath, Motion::kGestures, Motion::kSquatLift,
-                   Motion::kTurn, Motion::kArmAgainstTorso})
+                   Motion::kTurn, Motion::kArmAgainstTorso, Motion::kRangeOfMotion})
     if (name == MotionName(m)) return m;
   throw InputError("unknown motion '" + name +
-                   "' (use scan, walk_in_place, walk_path, gestures, squat_lift, turn or arm_against_torso)");
+                   "' (use scan, walk_in_place, walk_path, gestures, squat_lift, turn, arm_against_torso or "
+                   "range_of_motion)");
 }
 
 std::vector<Motion> AllPerformanceMotions() {
   return {Motion::kWalkInPlace, Motion::kWalkPath, Motion::kGestures, Motion::kSquatLift, Motion::kTurn,
           Motion::kArmAgainstTorso};
+}
+
+std::string ScanPoseOptions::Check() const {
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  if (!in(arm_abduction_deg, 0, 90)) return "scan pose: arm_abduction_deg must be 0 .. 90 degrees";
+  if (!in(arm_flexion_deg, -30, 60)) return "scan pose: arm_flexion_deg must be -30 .. 60 degrees";
+  if (!in(arm_rotation_deg, -80, 80)) return "scan pose: arm_rotation_deg must be -80 .. 80 degrees";
+  if (!in(elbow_flexion_deg, 0, 120)) return "scan pose: elbow_flexion_deg must be 0 .. 120 degrees";
+  if (!in(hip_abduction_deg, 0, 25)) return "scan pose: hip_abduction_deg must be 0 .. 25 degrees";
+  if (!in(knee_flexion_deg, 0, 40)) return "scan pose: knee_flexion_deg must be 0 .. 40 degrees";
+  if (!in(lean_deg, -15, 15)) return "scan pose: lean_deg must be -15 .. 15 degrees";
+  if (!in(side_lean_deg, -10, 10)) return "scan pose: side_lean_deg must be -10 .. 10 degrees";
+  if (!in(turn_deg, -45, 45)) return "scan pose: turn_deg must be -45 .. 45 degrees";
+  if (!in(asymmetry, -0.3, 0.3)) return "scan pose: asymmetry must be -0.3 .. 0.3";
+  return {};
+}
+
+SimPose ScanPoseWith(const Performer& performer, const ScanPoseOptions& o) {
+  if (const std::string e = o.Check(); !e.empty()) throw InputError(e);
+  Frame f;
+  f.a = Angles{};
+  for (int s = 0; s < 2; ++s) {
+    const double k = s == 0 ? 1 + o.asymmetry : 1 - o.asymmetry;
+    f.a[Arm(s, kArmAbd)] = o.arm_abduction_deg * k;
+    f.a[Arm(s, kArmFlex)] = o.arm_flexion_deg * k;
+    f.a[Arm(s, kArmRot)] = o.arm_rotation_deg * k;
+    f.a[Arm(s, kElbow)] = o.elbow_flexion_deg * k;
+    f.a[Leg(s, kHipAbd)] = o.hip_abduction_deg * k;
+    f.a[Leg(s, kKnee)] = o.knee_flexion_deg * k;
+    f.a[Leg(s, kHipFlex)] = 0.5 * o.knee_flexion_deg * k;
+  }
+  f.a[kPitch] = o.lean_deg;
+  f.a[kRoll] = o.side_lean_deg;
+  f.a[kYaw] = o.turn_deg;
+  return ToPose(performer, f);
 }
 
 int DefaultFrameCount(Motion m) {
@@ -338,6 +405,7 @@ int DefaultFrameCount(Motion m) {
     case Motion::kSquatLift: return 150;
     case Motion::kTurn: return 150;
     case Motion::kArmAgainstTorso: return 120;
+    case Motion::kRangeOfMotion: return 180;
   }
   return 100;
 }
@@ -352,6 +420,7 @@ SimPose MotionPoseAt(Motion m, const Performer& performer, double t) {
     case Motion::kSquatLift: f = SquatLift(t); break;
     case Motion::kTurn: f = Turn(t); break;
     case Motion::kArmAgainstTorso: f = ArmAgainstTorso(t); break;
+    case Motion::kRangeOfMotion: f = RangeOfMotion(t); break;
   }
   return ToPose(performer, f);
 }

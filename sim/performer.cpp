@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace hullcap::sim {
 
@@ -60,11 +61,31 @@ Clothing ParseClothing(const std::string& name) {
   throw InputError("unknown clothing '" + name + "' (use default or navy_trousers)");
 }
 
+bool BodyProportions::IsDefault() const {
+  for (double f : {upper_arm, forearm, hand, thigh, shank, foot, trunk, neck, head, shoulder_width, hip_width, trunk_depth,
+                   limb_girth, torso_girth})
+    if (f != 1.0) return false;
+  return true;
+}
+
+std::string BodyProportions::Check() const {
+  const std::pair<const char*, double> fields[] = {
+      {"upper_arm", upper_arm}, {"forearm", forearm},       {"hand", hand},           {"thigh", thigh},
+      {"shank", shank},         {"foot", foot},             {"trunk", trunk},         {"neck", neck},
+      {"head", head},           {"shoulder_width", shoulder_width}, {"hip_width", hip_width},
+      {"trunk_depth", trunk_depth}, {"limb_girth", limb_girth}, {"torso_girth", torso_girth}};
+  for (const auto& [name, f] : fields)
+    if (!(f >= 0.75 && f <= 1.30))
+      return std::string("proportions.") + name + " must be between 0.75 and 1.30 (a multiplier of the mean body)";
+  return {};
+}
+
 std::string PerformerOptions::Check() const {
   if (!(height >= 1.5 && height <= 2.0)) return "height must be between 1.50 and 2.00 metres";
   if (!(build >= 0.0 && build <= 1.0)) return "build must be between 0 (slim) and 1 (heavy)";
   if (!(mesh_cell == 0 || (mesh_cell >= 0.004 && mesh_cell <= 0.02)))
     return "mesh_cell must be 0 (automatic) or between 0.004 and 0.02 metres";
+  if (std::string e = proportions.Check(); !e.empty()) return e;
   return {};
 }
 

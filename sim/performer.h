@@ -47,6 +47,22 @@ enum class Clothing {
   kNavyTrousers,  // dark navy trousers: the chroma keyer's hard case
 };
 
+// Proportions beyond the seeded few-percent variation: multipliers (1 = the Winter/Dempster mean
+// body) applied before the skeleton is rescaled to the standing height, so a longer upper arm is
+// longer relative to the body. Real adults span about 0.88 .. 1.12 of each (ANSUR II: upper arm,
+// forearm, thigh, shank lengths over stature ~4-5 % SD; biacromial breadth ~5 %, hip breadth ~7 %,
+// chest depth ~8 %); Check() allows 0.75 .. 1.30.
+struct BodyProportions {
+  double upper_arm = 1, forearm = 1, hand = 1;
+  double thigh = 1, shank = 1, foot = 1;
+  double trunk = 1, neck = 1, head = 1;       // lengths
+  double shoulder_width = 1, hip_width = 1;   // joint separations and the torso's breadth with them
+  double trunk_depth = 1;                     // front-to-back thickness of the torso
+  double limb_girth = 1, torso_girth = 1;     // on top of `build`
+  bool IsDefault() const;
+  std::string Check() const;  // empty when valid, else a sentence naming the field
+};
+
 struct PerformerOptions {
   double height = 1.75;     // standing height, metres, 1.50 .. 2.00
   double build = 0.4;       // 0 = slim .. 1 = heavy
@@ -55,6 +71,7 @@ struct PerformerOptions {
   // Polygonisation cell of the skin, metres (0.004 .. 0.02); 0 = automatic: 9 mm, coarser for
   // large bodies so the skin stays near 60k triangles.
   double mesh_cell = 0.0;
+  BodyProportions proportions;
   std::string Check() const;  // empty when valid, else a sentence naming the field
 };
 const char* ClothingName(Clothing c);                 // "default", "navy_trousers"

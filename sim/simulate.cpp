@@ -7,6 +7,7 @@
 #include "rigs/voxel_grid.h"
 #include "sim/closed_surface.h"
 #include "sim/counter_rng.h"
+#include "sim/mocap_retarget.h"
 #include "sim/occupancy.h"
 
 #include <nlohmann/json.hpp>
@@ -26,6 +27,7 @@ std::string SimulateOptions::Check() const {
   if (rig.cameras.empty()) return "rig: the rig has no cameras";
   if (const std::string e = performer.Check(); !e.empty()) return "performer." + e;
   if (const std::string e = studio.Check(); !e.empty()) return "studio." + e;
+  if (const std::string e = scan_pose.Check(); !e.empty()) return e;
   if (frame_count == 0 || frame_count < -1) return "frame_count must be at least 1 (or -1 for the motion's default)";
   if (first_frame < 0) return "first_frame must not be negative";
   if (!(fps > 0 && fps <= 1000)) return "fps must be in (0, 1000]";
@@ -68,7 +70,11 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
   const auto t0 = std::chrono::steady_clock::now();
   const Performer performer(o.performer);
   const StudioRenderer renderer(o.rig, o.studio);
-  const int frames = o.frame_count < 0 ? DefaultFrameCount(o.motion) : o.frame_count;
+  const int frames = o.frame_count >= 0 ? o.frame_count
+                     : o.mocap          ? o.mocap->FrameCount(o.fps)
+                                        : DefaultFrameCount(o.motion);
+  const std::unique_ptr<const MocapMotion> mocap =
+      o.mocap ? std::make_unique<const MocapMotion>(o.mocap, performer) : nullptr;
 
   SessionInfo info;
   info.kind = o.motion == Motion::kScanPose ? SessionKind::kScan : SessionKind::kPerformance;
@@ -103,7 +109,9 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
     std::vector<SimPose> poses;
     for (int i = 0; i < blur; ++i) {
       const double offset = blur > 1 ? (double(i) / (blur - 1) - 0.5) * o.studio.shutter : 0.0;
-      SimPose p = MotionPoseAt(o.motion, performer, (frame + offset) / o.fps);
+      SimPose p = o.motion == Motion::kScanPose ? ScanPoseWith(performer, o.scan_pose)
+                                                 : MotionPoseAt(o.motion, performer, (frame + offset) / o.fps);
+      if (mocap) p = mocap->PoseAt((frame + offset) / o.fps);
       p.root_position += place;
       poses.push_back(p);
     }
@@ -155,6 +163,30 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
                     {"seed", o.performer.seed},
                     {"clothing", ClothingName(o.performer.clothing)},
                     {"mesh_cell", performer.MeshCell()}};
+  if (!o.performer.proportions.IsDefault()) {
+    const BodyProportions& p = o.performer.proportions;
+    j["performer"]["proportions"] = {{"upper_arm", p.upper_arm},   {"forearm", p.forearm},
+                                     {"hand", p.hand},             {"thigh", p.thigh},
+                                     {"shank", p.shank},           {"foot", p.foot},
+                                     {"trunk", p.trunk},           {"neck", p.neck},
+                                     {"head", p.head},             {"shoulder_width", p.shoulder_width},
+                                     {"hip_width", p.hip_width},   {"trunk_depth", p.trunk_depth},
+                                     {"limb_girth", p.limb_girth}, {"torso_girth", p.torso_girth}};
+  }
+  if (o.motion == Motion::kScanPose) {
+    const ScanPoseOptions& sp = o.scan_pose;
+    const ScanPoseOptions ideal;
+    if (sp.arm_abduction_deg != ideal.arm_abduction_deg || sp.arm_flexion_deg != ideal.arm_flexion_deg ||
+        sp.arm_rotation_deg != ideal.arm_rotation_deg || sp.elbow_flexion_deg != ideal.elbow_flexion_deg ||
+        sp.hip_abduction_deg != ideal.hip_abduction_deg || sp.knee_flexion_deg != ideal.knee_flexion_deg ||
+        sp.lean_deg != ideal.lean_deg || sp.side_lean_deg != ideal.side_lean_deg || sp.turn_deg != ideal.turn_deg ||
+        sp.asymmetry != ideal.asymmetry)
+      j["scan_pose"] = {{"arm_abduction_deg", sp.arm_abduction_deg}, {"arm_flexion_deg", sp.arm_flexion_deg},
+                        {"arm_rotation_deg", sp.arm_rotation_deg},   {"elbow_flexion_deg", sp.elbow_flexion_deg},
+                        {"hip_abduction_deg", sp.hip_abduction_deg}, {"knee_flexion_deg", sp.knee_flexion_deg},
+                        {"lean_deg", sp.lean_deg},                   {"side_lean_deg", sp.side_lean_deg},
+                        {"turn_deg", sp.turn_deg},                   {"asymmetry", sp.asymmetry}};
+  }
   nlohmann::json segs = nlohmann::json::array();
   for (int s = 0; s < kSimSegmentCount; ++s) {
     const SimSegment seg = SimSegment(s);
@@ -165,6 +197,14 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
   j["segments"] = segs;
   j["landmarks"] = {"HeadCentre", "HeadTop"};
   j["motion"] = MotionName(o.motion);
+  if (o.mocap) {
+    j["motion"] = "bvh";
+    j["mocap"] = {{"source", o.mocap->source},
+                  {"map", o.mocap->map_name},
+                  {"up", o.mocap->up_axis},
+                  {"start_seconds", o.mocap->options.start_seconds},
+                  {"floor", MocapFloorName(o.mocap->options.floor)}};
+  }
   j["fps"] = o.fps;
   j["first_frame"] = o.first_frame;
   j["frame_count"] = frames;
@@ -180,6 +220,8 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
   j["noise_seed"] = o.seed;
   j["studio"] = {{"uneven_lighting", o.studio.uneven_lighting},
                  {"contact_shadow", o.studio.contact_shadow},
+                 {"shadows", ShadowStyleName(o.studio.shadows)},
+                 {"light_gradient", o.studio.light_gradient},
                  {"blue_spill", o.studio.blue_spill},
                  {"noise_sigma", o.studio.noise_sigma},
                  {"motion_blur_samples", o.studio.motion_blur_samples},

@@ -8,15 +8,22 @@
 #include "sim/studio_renderer.h"
 
 #include <functional>
+#include <memory>
 #include <string>
 
 namespace hullcap::sim {
+
+struct RetargetedClip;  // sim/mocap_retarget.h
 
 struct SimulateOptions {
   std::string out_dir;             // session folder to create
   Rig rig;                         // cameras to render through
   PerformerOptions performer;
   Motion motion = Motion::kGestures;
+  // When set, this motion-capture clip drives the performer instead of `motion` (LoadMocapClip,
+  // sim/mocap_retarget.h); frame_count -1 is then the clip's length.
+  std::shared_ptr<const RetargetedClip> mocap;
+  ScanPoseOptions scan_pose;       // how the scan pose is held (motion == kScanPose)
   int frame_count = -1;            // -1 = the motion's default
   int first_frame = 0;
   double fps = 30.0;

@@ -25,7 +25,7 @@ bool FloorHit(const StudioGeometry& s, const Eigen::Vector3d& o, const Eigen::Ve
 }
 
 Eigen::Vector3f StudioColour(const StudioGeometry& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                             bool uneven) {
+                             bool uneven, double gradient) {
   // Chroma blue (sRGB about 24, 70, 186), BGR order.
   const Eigen::Vector3f blue(186.0f, 70.0f, 24.0f);
   Eigen::Vector3d floor;
@@ -35,7 +35,7 @@ Eigen::Vector3f StudioColour(const StudioGeometry& s, const Eigen::Vector3d& o, 
     rel = floor.head<2>() - s.centre;
     // Brighter under the lights in the middle, joining the wall's level at the cove.
     const double r = rel.norm() / s.wall_radius;
-    light = 0.86 + 0.10 * (1.0 - r * r);
+    light = 0.86 + 0.10 * gradient * (1.0 - r * r);
   } else {
     // Ray against the wall cylinder (origin inside it: one positive root).
     const Eigen::Vector2d q = o.head<2>() - s.centre, e = d.head<2>();
@@ -47,12 +47,12 @@ Eigen::Vector3f StudioColour(const StudioGeometry& s, const Eigen::Vector3d& o, 
     if (w.z() > s.wall_height || t <= 0) return Eigen::Vector3f(42, 40, 40);  // dark ceiling
     rel = w.head<2>() - s.centre;
     // Darker towards the top of the wall, away from the lights.
-    light = 0.86 - 0.16 * std::clamp(w.z() / 4.0, 0.0, 1.0);
+    light = 0.86 - 0.16 * gradient * std::clamp(w.z() / 4.0, 0.0, 1.0);
   }
   if (!uneven) return blue * 0.9f;
   // One side of the studio better lit: cos(azimuth - 0.6) without the trigonometry.
   const double r = rel.norm();
-  if (r > 1e-9) light *= 1.0 + 0.12 * (rel.x() * 0.8253356149 + rel.y() * 0.5646424734) / r;
+  if (r > 1e-9) light *= 1.0 + 0.12 * gradient * (rel.x() * 0.8253356149 + rel.y() * 0.5646424734) / r;
   return blue * float(light);
 }
 

@@ -16,9 +16,10 @@ struct StudioGeometry {
 };
 
 // What a world ray (origin inside the wall) sees in the empty studio; colour BGR, 0..255.
-// Without uneven lighting the floor and the walls are flat chroma blue.
+// Without uneven lighting the floor and the walls are flat chroma blue; `gradient` scales the
+// floor's, the wall's and the side-to-side light gradients (1 = the default studio).
 Eigen::Vector3f StudioColour(const StudioGeometry& studio, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                             bool uneven_lighting);
+                             bool uneven_lighting, double gradient = 1.0);
 // The point where a ray meets the floor inside the wall, if it does.
 bool FloorHit(const StudioGeometry& studio, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
               Eigen::Vector3d* hit);

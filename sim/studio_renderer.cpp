@@ -14,11 +14,22 @@
 
 namespace hullcap::sim {
 
+const char* ShadowStyleName(ShadowStyle style) { return style == ShadowStyle::kHard ? "hard" : "soft"; }
+
+ShadowStyle ParseShadowStyle(const std::string& name) {
+  if (name == "soft") return ShadowStyle::kSoft;
+  if (name == "hard") return ShadowStyle::kHard;
+  throw InputError("unknown shadow style '" + name + "' (soft or hard)");
+}
+
 std::string StudioOptions::Check() const {
   if (!(noise_sigma >= 0 && noise_sigma <= 50)) return "noise_sigma must be between 0 and 50 (8-bit levels)";
   if (motion_blur_samples < 0 || motion_blur_samples > 64) return "motion_blur_samples must be between 0 and 64";
   if (!(shutter > 0 && shutter <= 1)) return "shutter must be in (0, 1] (fraction of the frame interval)";
   if (!(lens_blur_sigma >= 0 && lens_blur_sigma <= 5)) return "lens_blur_sigma must be between 0 and 5 pixels";
+  if (shadows != ShadowStyle::kSoft && shadows != ShadowStyle::kHard) return "shadows must be soft or hard";
+  if (!(light_gradient >= 0 && light_gradient <= 2))
+    return "light_gradient must be between 0 and 2 (1 = the default studio; more clips the blue)";
   return {};
 }
 
@@ -41,14 +52,20 @@ struct StudioRenderer::Scene {
     double strength;
     double reach;  // metres, 3 sigma of the widest axis
   };
-  std::vector<Blob> shadow;
+  std::vector<Blob> shadow;  // soft shadows
+  // Hard shadows: the floor's brightness factor (1 = lit) on a raster of the floor plane.
+  struct FloorShade {
+    Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // world x, y of cell (0, 0)'s centre, metres
+    double cell = 0;                                   // metres
+    cv::Mat factor;                                    // CV_32FC1, row = y, column = x; empty = none
+  } floor_shade;
 };
 
 namespace {
 
 constexpr float kMinDepth = 0.05f;  // metres; triangles nearer a camera than this are not drawn
 
-StudioRenderer::Scene MakeScene(const Performer& performer, const SimPose& pose, bool contact_shadow);
+StudioRenderer::Scene MakeScene(const Performer& performer, const SimPose& pose, const StudioOptions& options);
 
 }  // namespace
 
@@ -103,6 +120,7 @@ const StudioRenderer::CameraCache& StudioRenderer::Cache(int camera) const {
     const Eigen::Matrix3d Rt = cam.cam_from_world_R.transpose();
     const double half_diag2 = 0.25 * (double(W) * W + double(H) * H);
     const bool uneven = options_.uneven_lighting;
+    const double gradient = options_.light_gradient;
     tbb::parallel_for(0, H, [&](int v) {
       std::uint16_t* bg = cache->background.ptr<std::uint16_t>(v);
       Eigen::Vector2d guess = cam.PixelToNormalized(Eigen::Vector2d(0, v));
@@ -112,7 +130,7 @@ const StudioRenderer::CameraCache& StudioRenderer::Cache(int camera) const {
         cache->normalized[2 * (std::size_t(v) * W + u)] = float(xn.x());
         cache->normalized[2 * (std::size_t(v) * W + u) + 1] = float(xn.y());
         const Eigen::Vector3d dir = (Rt * Eigen::Vector3d(xn.x(), xn.y(), 1.0)).normalized();
-        Eigen::Vector3f c = StudioColour(studio, C, dir, uneven);
+        Eigen::Vector3f c = StudioColour(studio, C, dir, uneven, gradient);
         if (uneven) {
           const double du = u - cam.cx(), dv = v - cam.cy();
           c *= float(1.0 - 0.22 * (du * du + dv * dv) / half_diag2);  // vignetting
@@ -128,7 +146,110 @@ const StudioRenderer::CameraCache& StudioRenderer::Cache(int camera) const {
 
 namespace {
 
-StudioRenderer::Scene MakeScene(const Performer& performer, const SimPose& pose, bool contact_shadow) {
+// Hard shadows (ShadowStyle::kHard). Lights as world directions towards the light; `darkening` is
+// the fraction of the floor's light that the light's shadow takes away.
+struct ShadowLight {
+  Eigen::Vector3d towards;
+  double darkening;
+};
+constexpr double kShadowCell = 0.003;         // metres, the floor raster's cell
+constexpr double kContactDarkening = 0.6;     // under the feet, as from an overhead key light
+constexpr double kContactMargin = 0.04;       // metres of dark floor beyond each footprint
+constexpr double kContactFade = 0.05;         // metres of a foot's lift that fade its footprint to 1/e
+constexpr int kContactPenumbraCells = 3;      // footprint edge: a box ramp 9 mm wide
+constexpr int kCastPenumbraCells = 5;         // cast shadow edge: a box ramp 15 mm wide
+constexpr double kDarkestFloor = 0.25;        // shadows overlapping: never more than 75 % darker
+const Eigen::Vector3d kOverhead = Eigen::Vector3d(0.04, 0.03, 1.0).normalized();
+
+std::vector<ShadowLight> CastLights() {
+  // The key light that shades the body (kKey below, 50 % darker) and a second key light from the
+  // other side (40 % darker): where both shadows meet the floor is 70 % darker.
+  return {{Eigen::Vector3d(0.35, -0.55, 0.76).normalized(), 0.5}, {Eigen::Vector3d(-0.55, -0.30, 0.78).normalized(), 0.4}};
+}
+
+// Floor point (x, y) where the ray from X towards the light leaves the floor: X projected along it.
+Eigen::Vector2d AlongLight(const Eigen::Vector3f& X, const Eigen::Vector3d& towards) {
+  const Eigen::Vector3d p = X.cast<double>();
+  return p.head<2>() - (p.z() / towards.z()) * towards.head<2>();
+}
+
+// Sets the cells whose centres lie inside the floor triangle (a, b, c) to at least `value`.
+void FillFloorTriangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                       const Eigen::Vector2d& origin, double cell, float value, cv::Mat* raster) {
+  const Eigen::Vector2d pa = (a - origin) / cell, pb = (b - origin) / cell, pc = (c - origin) / cell;
+  const double area2 = (pb.x() - pa.x()) * (pc.y() - pa.y()) - (pc.x() - pa.x()) * (pb.y() - pa.y());
+  if (area2 == 0.0) return;
+  const double sign = area2 > 0 ? 1.0 : -1.0;  // projections of a closed surface come in both turns
+  const int x0 = std::max(0, int(std::ceil(std::min({pa.x(), pb.x(), pc.x()}))));
+  const int x1 = std::min(raster->cols - 1, int(std::floor(std::max({pa.x(), pb.x(), pc.x()}))));
+  const int y0 = std::max(0, int(std::ceil(std::min({pa.y(), pb.y(), pc.y()}))));
+  const int y1 = std::min(raster->rows - 1, int(std::floor(std::max({pa.y(), pb.y(), pc.y()}))));
+  const auto edge = [sign](const Eigen::Vector2d& p, const Eigen::Vector2d& q, double x, double y) {
+    return sign * ((q.x() - p.x()) * (y - p.y()) - (q.y() - p.y()) * (x - p.x()));
+  };
+  for (int y = y0; y <= y1; ++y) {
+    float* row = raster->ptr<float>(y);
+    for (int x = x0; x <= x1; ++x)
+      if (edge(pa, pb, x, y) >= 0 && edge(pb, pc, x, y) >= 0 && edge(pc, pa, x, y) >= 0) row[x] = std::max(row[x], value);
+  }
+}
+
+// Box ramp `cells` wide (odd) across a raster's edges.
+void Penumbra(int cells, cv::Mat* raster) {
+  if (cells > 1) cv::blur(*raster, *raster, cv::Size(cells, cells), cv::Point(-1, -1), cv::BORDER_CONSTANT);
+}
+
+StudioRenderer::Scene::FloorShade MakeHardShadows(const Performer& performer, const TriangleMesh& mesh) {
+  const auto& V = mesh.vertices;
+  const auto& seg = performer.VertexSegment();
+  const std::vector<ShadowLight> lights = CastLights();
+  // Raster bounds: every vertex along every light, and the feet straight down.
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  const auto grow = [&](const Eigen::Vector2d& p) { lo = lo.cwiseMin(p), hi = hi.cwiseMax(p); };
+  for (const auto& X : V) {
+    for (const ShadowLight& l : lights) grow(AlongLight(X, l.towards));
+    grow(AlongLight(X, kOverhead));
+  }
+  StudioRenderer::Scene::FloorShade f;
+  if (V.empty()) return f;
+  const double pad = kContactMargin + (std::max(kContactPenumbraCells, kCastPenumbraCells) + 4) * kShadowCell;
+  lo -= Eigen::Vector2d::Constant(pad), hi += Eigen::Vector2d::Constant(pad);
+  f.cell = kShadowCell;
+  f.origin = lo;
+  const int cols = int(std::ceil((hi.x() - lo.x()) / f.cell)) + 1, rows = int(std::ceil((hi.y() - lo.y()) / f.cell)) + 1;
+  f.factor = cv::Mat(rows, cols, CV_32FC1, cv::Scalar(1.0f));
+  std::vector<Eigen::Vector2d> p(V.size());
+  // Cast shadows: the posed skin projected onto the floor along each light.
+  for (const ShadowLight& l : lights) {
+    for (std::size_t v = 0; v < V.size(); ++v) p[v] = AlongLight(V[v], l.towards);
+    cv::Mat cover(rows, cols, CV_32FC1, cv::Scalar(0.0f));
+    for (const auto& t : mesh.triangles) FillFloorTriangle(p[t[0]], p[t[1]], p[t[2]], f.origin, f.cell, 1.0f, &cover);
+    Penumbra(kCastPenumbraCells, &cover);
+    f.factor = f.factor.mul(1.0 - l.darkening * cover);
+  }
+  // Contact: each foot's footprint straight down, widened by the margin, fading as the foot lifts.
+  cv::Mat contact(rows, cols, CV_32FC1, cv::Scalar(0.0f));
+  for (std::size_t v = 0; v < V.size(); ++v) p[v] = AlongLight(V[v], kOverhead);
+  for (SimSegment foot : {SimSegment::kLeftFoot, SimSegment::kRightFoot}) {
+    double lowest = 1e9;
+    for (std::size_t v = 0; v < V.size(); ++v)
+      if (seg[v] == int(foot)) lowest = std::min(lowest, double(V[v].z()));
+    if (lowest > 1e8) continue;
+    const float strength = float(std::exp(-std::max(0.0, lowest) / kContactFade));
+    for (const auto& t : mesh.triangles)
+      if (seg[t[0]] == int(foot) && seg[t[1]] == int(foot) && seg[t[2]] == int(foot))
+        FillFloorTriangle(p[t[0]], p[t[1]], p[t[2]], f.origin, f.cell, strength, &contact);
+  }
+  const int r = int(std::lround(kContactMargin / f.cell));
+  cv::dilate(contact, contact, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
+  Penumbra(kContactPenumbraCells, &contact);
+  f.factor = f.factor.mul(1.0 - kContactDarkening * contact);
+  f.factor = cv::max(f.factor, kDarkestFloor);
+  return f;
+}
+
+StudioRenderer::Scene MakeScene(const Performer& performer, const SimPose& pose, const StudioOptions& options) {
+  const bool contact_shadow = options.contact_shadow;
   StudioRenderer::Scene s;
   s.performer = &performer;
   s.mesh = performer.PosedMesh(pose);
@@ -143,6 +264,10 @@ StudioRenderer::Scene MakeScene(const Performer& performer, const SimPose& pose,
     n = len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ();
   }
   if (!contact_shadow) return s;
+  if (options.shadows == ShadowStyle::kHard) {
+    s.floor_shade = MakeHardShadows(performer, s.mesh);
+    return s;
+  }
   // Soft contact shadow: an elliptical Gaussian under each foot's footprint, fading as the foot
   // lifts, and a wide faint one under the whole body (ambient occlusion of the floor).
   const auto& seg = performer.VertexSegment();
@@ -312,6 +437,17 @@ void Shade(const Camera& cam, const std::vector<float>& normalized, const Studio
   }
 }
 
+// The hard shadows' brightness factor at a floor point (bilinear; 1 off the raster).
+float FloorFactor(const StudioRenderer::Scene::FloorShade& f, const Eigen::Vector2d& xy) {
+  const double gx = (xy.x() - f.origin.x()) / f.cell, gy = (xy.y() - f.origin.y()) / f.cell;
+  if (!(gx >= 0 && gy >= 0 && gx < f.factor.cols - 1 && gy < f.factor.rows - 1)) return 1.0f;
+  const int x = int(gx), y = int(gy);
+  const float ax = float(gx - x), ay = float(gy - y);
+  const float* r0 = f.factor.ptr<float>(y) + x;
+  const float* r1 = f.factor.ptr<float>(y + 1) + x;
+  return (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) + ay * ((1 - ax) * r1[0] + ax * r1[1]);
+}
+
 void ApplyShadow(const Camera& cam, const std::vector<float>& normalized, const StudioRenderer::Scene& scene,
                  const StudioGeometry& studio, const cv::Rect& roi, const cv::Rect& shadow, cv::Mat* work) {
   const Eigen::Vector3d C = cam.Centre();
@@ -324,6 +460,12 @@ void ApplyShadow(const Camera& cam, const std::vector<float>& normalized, const 
       const Eigen::Vector3d dir = Rt * Eigen::Vector3d(normalized[2 * pix], normalized[2 * pix + 1], 1.0);
       Eigen::Vector3d hit;
       if (!FloorHit(studio, C, dir, &hit)) continue;
+      if (!scene.floor_shade.factor.empty()) {
+        const float f = FloorFactor(scene.floor_shade, hit.head<2>());
+        float* o = out + 3 * (u - roi.x);
+        o[0] *= f, o[1] *= f, o[2] *= f;
+        continue;
+      }
       double shade = 0;
       for (const auto& b : scene.shadow) {
         const Eigen::Vector2d d = hit.head<2>() - b.mean;
@@ -342,6 +484,23 @@ void ApplyShadow(const Camera& cam, const std::vector<float>& normalized, const 
 cv::Rect ShadowBounds(const Camera& cam, const StudioRenderer::Scene& scene) {
   double umin = 1e9, vmin = 1e9, umax = -1e9, vmax = -1e9;
   bool any = false;
+  const auto& fs = scene.floor_shade;
+  if (!fs.factor.empty()) {
+    // The raster's outline, 16 points a side (the lens bends straight edges).
+    const double w = fs.cell * (fs.factor.cols - 1), h = fs.cell * (fs.factor.rows - 1);
+    for (int side = 0; side < 4; ++side)
+      for (int i = 0; i < 16; ++i) {
+        const double t = i / 16.0;
+        const double x = side == 0 ? t * w : side == 1 ? w : side == 2 ? (1 - t) * w : 0.0;
+        const double y = side == 0 ? 0.0 : side == 1 ? t * h : side == 2 ? h : (1 - t) * h;
+        Eigen::Vector2d uv;
+        if (!cam.Project(Eigen::Vector3d(fs.origin.x() + x, fs.origin.y() + y, 0.0), &uv))
+          return cv::Rect(0, 0, cam.width, cam.height);
+        umin = std::min(umin, uv.x()), umax = std::max(umax, uv.x()), vmin = std::min(vmin, uv.y()),
+        vmax = std::max(vmax, uv.y());
+        any = true;
+      }
+  }
   for (const auto& b : scene.shadow)
     for (int i = 0; i < 16; ++i) {
       const double a = 2 * 3.14159265358979323846 * i / 16;
@@ -466,7 +625,7 @@ RenderedView StudioRenderer::RenderShutter(int camera, const Performer& performe
     throw InputError("studio renderer: camera index " + std::to_string(camera) + " is not in the rig");
   if (poses.empty()) throw InputError("studio renderer: no pose to render");
   std::vector<Scene> scenes;
-  for (const SimPose& p : poses) scenes.push_back(MakeScene(performer, p, options_.contact_shadow));
+  for (const SimPose& p : poses) scenes.push_back(MakeScene(performer, p, options_));
   return RenderScenes(camera, scenes, noise_seed);
 }
 
@@ -481,7 +640,7 @@ std::vector<RenderedView> StudioRenderer::RenderFramesetShutter(const Performer&
   if (poses.empty()) throw InputError("studio renderer: no pose to render");
   std::vector<Scene> scenes(poses.size());
   tbb::parallel_for(0, int(poses.size()),
-                    [&](int i) { scenes[i] = MakeScene(performer, poses[i], options_.contact_shadow); });
+                    [&](int i) { scenes[i] = MakeScene(performer, poses[i], options_); });
   std::vector<RenderedView> views(rig_.cameras.size());
   tbb::parallel_for(0, rig_.CameraCount(), [&](int c) { views[c] = RenderScenes(c, scenes, noise_seed); });
   return views;

@@ -16,9 +16,21 @@
 
 namespace hullcap::sim {
 
+// The kind of shadow the performer leaves on the floor (docs/simulator.md, "Rendering").
+enum class ShadowStyle {
+  kSoft,  // a soft contact shadow under the feet (Gaussian footprints) and a faint wide one under the body
+  kHard,  // hard and dark: a sharp dark footprint under and around each foot (as from an overhead key
+          // light) and the body's cast shadows from two key lights, short penumbrae, 40-75 % darker floor
+};
+const char* ShadowStyleName(ShadowStyle style);      // "soft", "hard"
+ShadowStyle ParseShadowStyle(const std::string& name);  // throws InputError
+
 struct StudioOptions {
   bool uneven_lighting = true;   // gradient and vignetting on the blue floor and walls
-  bool contact_shadow = true;    // soft shadow under the feet
+  bool contact_shadow = true;    // shadows on the floor under and around the performer (of `shadows` kind)
+  ShadowStyle shadows = ShadowStyle::kSoft;
+  double light_gradient = 1.0;   // strength of the floor's and the wall's light gradients (with uneven
+                                 // lighting), 0 .. 2; 1 = the default studio, 2 = a badly lit one
   bool blue_spill = true;        // slight blue spill along the body's outline
   double noise_sigma = 2.0;      // sensor noise, 8-bit levels (0 = off)
   int motion_blur_samples = 0;   // 0/1 = off; n sub-frame poses averaged when > 1

@@ -1,11 +1,14 @@
 // hullcap rig ring|check: make a ring rig, or validate a rig file and show what each camera sees.
 #include "studio_app/commands.h"
 
+#include "rigs/input_error.h"
 #include "rigs/ring_rig.h"
 #include "rigs/rig_io.h"
 
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <vector>
 
 namespace hullcap::app {
 
@@ -24,7 +27,17 @@ void AddRigCommand(CLI::App& app) {
   ring->add_option("--radius", opts->radius, "Ring radius in metres")->capture_default_str();
   ring->add_option("--per-ring", opts->cameras_per_ring, "Cameras per ring")->capture_default_str();
   ring->add_option("--heights", opts->ring_heights, "Ring heights in metres")->capture_default_str();
-  ring->callback([opts, out] {
+  auto volume = std::make_shared<std::vector<double>>();
+  ring->add_option("--volume", *volume,
+                   "Capture volume: half width (x and y) and height in metres (default 1.0 2.2: 2 x 2 x 2.2 m)")
+      ->expected(2);
+  ring->add_option("--look-at", opts->look_at_height, "Height every camera aims at, metres")->capture_default_str();
+  ring->callback([opts, out, volume] {
+    if (volume->size() == 2) {
+      opts->capture_volume.min = Eigen::Vector3d(-(*volume)[0], -(*volume)[0], 0.0);
+      opts->capture_volume.max = Eigen::Vector3d((*volume)[0], (*volume)[0], (*volume)[1]);
+    }
+    if (const std::string e = opts->Check(); !e.empty()) throw InputError("rig ring: " + e);
     const Rig r = MakeRingRig(*opts);
     SaveRig(r, *out);
     std::cout << "wrote " << *out << ": " << r.CameraCount() << " cameras, " << r.cameras[0].width << "x"
@@ -35,8 +48,10 @@ void AddRigCommand(CLI::App& app) {
   auto file = std::make_shared<std::string>();
   check->add_option("rig", *file, "Rig file")->required();
   check->callback([file] {
-    const Rig r = LoadRig(*file);
+    std::vector<std::string> notes;
+    const Rig r = LoadRig(*file, &notes);
     std::cout << "rig '" << r.name << "': " << r.CameraCount() << " cameras, valid\n";
+    for (const std::string& n : notes) std::cout << "  note: " << n << "\n";
     int partial = 0;
     for (const Camera& c : r.cameras) {
       const double f = VisibleVolumeFraction(c, r.capture_volume, 11);

@@ -17,6 +17,7 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 std::vector<Motion> EveryMotion() {
   std::vector<Motion> m = AllPerformanceMotions();
   m.insert(m.begin(), Motion::kScanPose);
+  m.push_back(Motion::kRangeOfMotion);
   return m;
 }
 
@@ -115,6 +116,22 @@ TEST(Motion, PerformancesAreLongSmoothAndStayInTheVolume) {
     }
     EXPECT_GT(moved, 1.0) << MotionName(m) << " hardly moves";
   }
+}
+
+// The range-of-motion trial moves every limb joint through a wide range: the spread of each limb
+// segment's direction relative to its parent is large (what a functional joint-centre fit needs).
+TEST(Motion, RangeOfMotionMovesEveryLimbJoint) {
+  const Performer& p = AveragePerformer();
+  const int n = DefaultFrameCount(Motion::kRangeOfMotion);
+  for (SimSegment s : {SimSegment::kLeftArm, SimSegment::kRightArm, SimSegment::kLeftForeArm, SimSegment::kRightForeArm,
+                       SimSegment::kLeftUpLeg, SimSegment::kRightUpLeg, SimSegment::kLeftLeg, SimSegment::kRightLeg}) {
+    double widest = 0;
+    const Eigen::Quaterniond first = MotionPose(Motion::kRangeOfMotion, p, 0).local_rotation[int(s)];
+    for (int f = 0; f < n; f += 5)
+      widest = std::max(widest, first.angularDistance(MotionPose(Motion::kRangeOfMotion, p, f).local_rotation[int(s)]));
+    EXPECT_GT(widest, 40 * kDeg) << SegmentName(s);
+  }
+  EXPECT_EQ(ParseMotion("range_of_motion"), Motion::kRangeOfMotion);
 }
 
 TEST(Motion, WalkPathTravelsAndTurnTurns) {

@@ -1,3 +1,4 @@
+#include "rigs/input_error.h"
 #include "sim/motion.h"
 #include "sim/studio_renderer.h"
 #include "sim_test_support.h"
@@ -6,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <random>
 
 namespace hullcap::sim {
@@ -206,6 +208,147 @@ TEST(StudioRenderer, ContactShadowDarkensTheFloorUnderTheFeet) {
   const cv::Point px(int(std::lround(uv.x())), int(std::lround(uv.y())));
   ASSERT_EQ(a.true_mask.at<std::uint8_t>(px), 0);
   EXPECT_LT(a.image.at<cv::Vec3b>(px)[0] + 10, b.image.at<cv::Vec3b>(px)[0]);
+}
+
+// Hard shadows: the floor's brightness against the same view without any shadow, on floor pixels
+// more than 2 pixels from the body (out of reach of the lens blur); elsewhere -1.
+cv::Mat FloorRatio(const RenderedView& shadowed, const RenderedView& unshadowed) {
+  cv::Mat near_body;
+  cv::dilate(shadowed.true_mask, near_body, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+  cv::Mat ratio(shadowed.image.size(), CV_32FC1, cv::Scalar(-1.0f));
+  for (int y = 0; y < ratio.rows; ++y)
+    for (int x = 0; x < ratio.cols; ++x) {
+      if (near_body.at<std::uint8_t>(y, x)) continue;
+      const cv::Vec3b a = shadowed.image.at<cv::Vec3b>(y, x), b = unshadowed.image.at<cv::Vec3b>(y, x);
+      if (b[0] > 60) ratio.at<float>(y, x) = float(a[0] + a[1] + a[2]) / float(b[0] + b[1] + b[2]);
+    }
+  return ratio;
+}
+
+// Largest change of the ratio between two neighbouring floor pixels (per pixel).
+double SteepestStep(const cv::Mat& ratio) {
+  double steepest = 0;
+  for (int y = 0; y + 1 < ratio.rows; ++y)
+    for (int x = 0; x + 1 < ratio.cols; ++x) {
+      const float r = ratio.at<float>(y, x), right = ratio.at<float>(y, x + 1), down = ratio.at<float>(y + 1, x);
+      if (r < 0) continue;
+      if (right >= 0) steepest = std::max(steepest, double(std::abs(r - right)));
+      if (down >= 0) steepest = std::max(steepest, double(std::abs(r - down)));
+    }
+  return steepest;
+}
+
+TEST(StudioRenderer, ShadowStyleNamesRoundTrip) {
+  for (ShadowStyle s : {ShadowStyle::kSoft, ShadowStyle::kHard}) EXPECT_EQ(ParseShadowStyle(ShadowStyleName(s)), s);
+  EXPECT_THROW(ParseShadowStyle("spot"), InputError);
+  StudioOptions o;
+  o.light_gradient = 2.5;
+  EXPECT_NE(o.Check().find("light_gradient"), std::string::npos);
+}
+
+TEST(StudioRenderer, HardShadowsAreDarkSharpAndLeaveTheTrueMaskAlone) {
+  const Performer& p = AveragePerformer();
+  const Rig rig = testing::SmallRing(640, 480);
+  StudioOptions hard, soft, none;
+  hard.noise_sigma = soft.noise_sigma = none.noise_sigma = 0;
+  hard.shadows = ShadowStyle::kHard;
+  none.contact_shadow = false;
+  const StudioRenderer rh(rig, hard), rs(rig, soft), rn(rig, none);
+  const SimPose pose = MotionPose(Motion::kScanPose, p, 0);
+  const PoseTruth t = p.Truth(pose);
+  // The chest's shadow from the key light (the light that shades the body), and the floor point
+  // as far on the lit side.
+  const Eigen::Vector3d key = Eigen::Vector3d(0.35, -0.55, 0.76).normalized();
+  const Eigen::Vector3d chest = t.joint_position[int(SimSegment::kChest)];
+  const Eigen::Vector3d shadow = chest - (chest.z() / key.z()) * key;
+  const Eigen::Vector3d lit(2 * chest.x() - shadow.x(), 2 * chest.y() - shadow.y(), 0.0);
+  // The left toe (its bone's end) on the floor, and the foot's direction along the floor.
+  const Eigen::Vector3d ankle = t.joint_position[int(SimSegment::kLeftFoot)];
+  const Eigen::Vector3d toe(t.segment_end[int(SimSegment::kLeftFoot)].x(), t.segment_end[int(SimSegment::kLeftFoot)].y(), 0);
+  const Eigen::Vector3d foot_dir = Eigen::Vector3d(toe.x() - ankle.x(), toe.y() - ankle.y(), 0).normalized();
+  int cast_seen = 0, toe_seen = 0;
+  for (int c = 0; c < rig.CameraCount(); c += 3) {
+    const RenderedView h = rh.Render(c, p, pose, 1), s = rs.Render(c, p, pose, 1), n = rn.Render(c, p, pose, 1);
+    EXPECT_EQ(cv::norm(h.true_mask, n.true_mask, cv::NORM_INF), 0.0) << "camera " << c;
+    EXPECT_EQ(cv::norm(s.true_mask, n.true_mask, cv::NORM_INF), 0.0) << "camera " << c;
+    const cv::Mat hr = FloorRatio(h, n), sr = FloorRatio(s, n);
+    double lo, hi;
+    cv::minMaxLoc(hr, &lo, &hi, nullptr, nullptr, hr >= 0);
+    EXPECT_GE(lo, 0.25 - 0.02) << "camera " << c << ": never more than 75 % darker";
+    EXPECT_LE(lo, 0.45) << "camera " << c << ": some floor is at least 55 % darker";
+    // Sharp: the hard edges fall by more than a quarter of the brightness from one pixel to the
+    // next, twice as steep as the soft shadow's steepest.
+    const double hard_step = SteepestStep(hr), soft_step = SteepestStep(sr);
+    EXPECT_GT(hard_step, 0.25) << "camera " << c;
+    EXPECT_GT(hard_step, 2 * soft_step) << "camera " << c;
+    const auto at = [&](const Eigen::Vector3d& X, float* r) {
+      Eigen::Vector2d uv;
+      if (!rig.cameras[c].Project(X, &uv) || !rig.cameras[c].InImage(uv)) return false;
+      *r = hr.at<float>(int(std::lround(uv.y())), int(std::lround(uv.x())));
+      return *r >= 0;
+    };
+    float r = 0;
+    if (at(shadow, &r)) {
+      ++cast_seen;
+      EXPECT_NEAR(r, 0.5, 0.05) << "camera " << c << ": the chest's shadow is 50 % darker";
+      if (at(lit, &r)) {
+        EXPECT_NEAR(r, 1.0, 0.03) << "camera " << c << ": the lit side is not darkened";
+      }
+    }
+    // The contact shadow touches the shoe: 1 cm beyond the toe it is 60 % darker, 8 cm beyond lit.
+    const auto floor_at = [&](double beyond, float* r) {
+      const Eigen::Vector3d X = toe + beyond * foot_dir;
+      Eigen::Vector2d uv;
+      if (!rig.cameras[c].Project(X, &uv) || !rig.cameras[c].InImage(uv)) return false;
+      const cv::Point q(int(std::lround(uv.x())), int(std::lround(uv.y())));
+      const cv::Rect around = cv::Rect(q.x - 1, q.y - 1, 3, 3) & cv::Rect(0, 0, n.image.cols, n.image.rows);
+      if (cv::countNonZero(h.true_mask(around)) > 0) return false;
+      const cv::Vec3b a = h.image.at<cv::Vec3b>(q), b = n.image.at<cv::Vec3b>(q);
+      *r = float(a[0] + a[1] + a[2]) / float(b[0] + b[1] + b[2]);
+      return true;
+    };
+    if (floor_at(0.01, &r)) {
+      ++toe_seen;
+      EXPECT_NEAR(r, 0.4, 0.06) << "camera " << c << ": next to the shoe";
+      if (floor_at(0.08, &r)) {
+        EXPECT_GT(r, 0.9) << "camera " << c << ": 8 cm from the shoe";
+      }
+    }
+  }
+  EXPECT_GE(cast_seen, 2);
+  EXPECT_GE(toe_seen, 2);
+}
+
+TEST(StudioRenderer, HardShadowsAreDeterministic) {
+  const Performer& p = AveragePerformer();
+  const Rig rig = testing::SmallRing(160, 120);
+  StudioOptions o;
+  o.shadows = ShadowStyle::kHard;
+  const SimPose pose = MotionPose(Motion::kWalkInPlace, p, 33);
+  const auto a = StudioRenderer(rig, o).RenderFrameset(p, pose, 7);
+  std::vector<RenderedView> b;
+  {
+    tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+    b = StudioRenderer(rig, o).RenderFrameset(p, pose, 7);
+  }
+  for (int c = 0; c < rig.CameraCount(); ++c) EXPECT_EQ(cv::norm(a[c].image, b[c].image, cv::NORM_INF), 0.0) << c;
+}
+
+TEST(StudioRenderer, LightGradientScalesTheUnevenLight) {
+  const Rig rig = testing::SmallRing(320, 240);
+  StudioOptions even, strong;
+  even.noise_sigma = strong.noise_sigma = 0;
+  strong.light_gradient = 2.0;
+  for (int c : {0, 5, 11}) {
+    cv::Mat a, b;
+    cv::extractChannel(StudioRenderer(rig, even).RenderCleanPlate(c, 1), a, 0);
+    cv::extractChannel(StudioRenderer(rig, strong).RenderCleanPlate(c, 1), b, 0);
+    double alo, ahi, blo, bhi;
+    cv::minMaxLoc(a, &alo, &ahi);
+    cv::minMaxLoc(b, &blo, &bhi);
+    EXPECT_GT(bhi - blo, 1.5 * (ahi - alo)) << "camera " << c;
+    EXPECT_LT(bhi, 255) << "camera " << c << ": the blue is not clipped";
+  }
 }
 
 }  // namespace
