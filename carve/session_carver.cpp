@@ -4,6 +4,7 @@
 #include "carve/mesh_io.h"
 #include "carve/surface_cloud_io.h"
 #include "rigs/atomic_file.h"
+#include "rigs/image_file.h"
 #include "rigs/input_error.h"
 #include "rigs/session.h"
 
@@ -243,11 +244,12 @@ FrameCarveRecord CarveSessionFrame(const CarveSessionPlan& plan, int frame, std:
       why[c] = "missing";
       return;
     }
-    cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (m.empty()) {
-      why[c] = "unreadable or truncated";
+    ImageRead ir = ReadImageFile(path, cv::IMREAD_UNCHANGED, cam.width, cam.height);
+    if (!ir.ok()) {
+      why[c] = ir.status == ImageReadStatus::kWrongSize ? ir.why : "unreadable or truncated";
       return;
     }
+    cv::Mat m = std::move(ir.image);
     if (m.depth() != CV_8U) {
       why[c] = "not an 8-bit image";
       return;

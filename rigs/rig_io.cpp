@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <Eigen/LU>
+#include <Eigen/SVD>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -91,7 +92,29 @@ void ValidateRig(const Rig& rig, const std::string& source) {
   }
 }
 
-Rig ParseRig(const std::string& text, const std::string& source) {
+std::vector<std::string> OrthonormaliseRotations(Rig* rig, const std::string& source, double tolerance) {
+  std::vector<std::string> notes;
+  for (int i = 0; i < rig->CameraCount(); ++i) {
+    Camera& c = rig->cameras[std::size_t(i)];
+    Eigen::Matrix3d& R = c.cam_from_world_R;
+    if (!R.allFinite()) continue;
+    const double off = (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    // Floating-point noise (a rotation computed in double) is left exactly as it is.
+    if (!(off > 1e-9) || !(off < tolerance) || !(R.determinant() > 0)) continue;
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Matrix3d Q = svd.matrixU() * svd.matrixV().transpose();
+    if (!(Q.determinant() > 0)) continue;
+    const double change = (Q - R).cwiseAbs().maxCoeff();
+    R = Q;
+    std::ostringstream ss;
+    ss << source << ", " << CameraWhere(i, c.name) << ": R was made exactly orthonormal (it was off by " << off
+       << ", the largest entry changed by " << change << ": rounding in the file)";
+    notes.push_back(ss.str());
+  }
+  return notes;
+}
+
+Rig ParseRig(const std::string& text, const std::string& source, std::vector<std::string>* notes) {
   json doc;
   try {
     doc = json::parse(text);
@@ -131,18 +154,20 @@ Rig ParseRig(const std::string& text, const std::string& source) {
     c.cam_from_world_t = {t[0], t[1], t[2]};
     rig.cameras.push_back(c);
   }
+  std::vector<std::string> corrected = OrthonormaliseRotations(&rig, source);
   ValidateRig(rig, source);
+  if (notes) notes->insert(notes->end(), corrected.begin(), corrected.end());
   return rig;
 }
 
-Rig LoadRig(const std::string& path) {
+Rig LoadRig(const std::string& path, std::vector<std::string>* notes) {
   std::string text;
   try {
     text = ReadFile(path);
   } catch (const InputError&) {
     throw InputError("rig file '" + path + "' cannot be read (does it exist?)");
   }
-  return ParseRig(text, path);
+  return ParseRig(text, path, notes);
 }
 
 std::string RigToJson(const Rig& rig) {

@@ -1,12 +1,14 @@
 #include "rigs/session.h"
 
 #include "rigs/atomic_file.h"
+#include "rigs/image_file.h"
 #include "rigs/input_error.h"
 #include "rigs/rig_io.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <set>
@@ -126,7 +128,31 @@ Session Session::Open(const std::string& dir) {
   if (!fs::is_directory(dir)) throw InputError("session folder '" + dir + "' does not exist");
   if (!fs::exists(json_path)) throw InputError("'" + dir + "' is not a session: it has no session.json");
   s.info_ = ParseSessionInfo(ReadFile(json_path), json_path);
-  s.rig_ = LoadRig((fs::path(dir) / s.info_.rig_file).string());
+  s.rig_ = LoadRig((fs::path(dir) / s.info_.rig_file).string(), &s.notes_);
+  // The last frame on disk, over every camera: frame files are named by their index.
+  long long last = -1;
+  const std::string ext = "." + s.info_.image_format;
+  for (const Camera& cam : s.rig_.cameras) {
+    std::error_code ec;
+    const fs::path folder = fs::path(dir) / "frames" / cam.name;
+    if (!fs::is_directory(folder, ec)) continue;
+    for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() != 6 + ext.size() || name.compare(6, ext.size(), ext) != 0) continue;
+      if (!std::all_of(name.begin(), name.begin() + 6, [](char ch) { return ch >= '0' && ch <= '9'; })) continue;
+      last = std::max(last, std::stoll(name.substr(0, 6)));
+    }
+  }
+  // A session without frame files at all (its frames removed, only its hulls or tracking kept) is
+  // read as it claims: later stages check their own files.
+  const long long there = std::max(0LL, last + 1 - s.info_.first_frame);
+  if (last >= 0 && s.info_.frame_count > there) {
+    s.notes_.push_back(json_path + " claims " + std::to_string(s.info_.frame_count) + " frames from frame " +
+                       std::to_string(s.info_.first_frame) + ", but " +
+                       "the last frame file is " + std::to_string(last) +
+                       ": the session is read as " + std::to_string(there) + " frame(s).");
+    s.info_.frame_count = int(there);
+  }
   return s;
 }
 
@@ -152,14 +178,11 @@ cv::Mat Session::ReadImage(const std::string& path, int camera, const std::strin
     if (error) *error = "camera " + cam.name + ", " + what + ": " + why + " (" + path + ")";
     return cv::Mat();
   };
-  if (!fs::exists(path)) return fail("missing");
-  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-  if (img.empty()) return fail("unreadable or truncated image");
-  if (img.cols != cam.width || img.rows != cam.height)
-    return fail("wrong size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + ", the rig says " +
-                std::to_string(cam.width) + "x" + std::to_string(cam.height));
+  // The header's size is checked before decoding: a damaged file cannot claim gigabytes.
+  ImageRead r = ReadImageFile(path, cv::IMREAD_COLOR, cam.width, cam.height);
+  if (!r.ok()) return fail(r.why);
   if (error) error->clear();
-  return img;
+  return r.image;
 }
 
 cv::Mat Session::ReadFrame(int camera, int frame, std::string* error) const {

@@ -56,7 +56,13 @@ struct SessionCheck {
 class Session {
  public:
   // Reads and validates session.json and the rig. Throws InputError naming the file and field.
+  // A frame count that the frames on disk cannot meet (session.json claiming more frames than the
+  // last frame file of any camera) is cut to the frames there are and said in notes(), so no stage
+  // sizes its work or memory by a claimed count. A session with no frame files at all (only its
+  // hulls or tracking kept) is read as it claims.
   static Session Open(const std::string& dir);
+  // Sentences about what Open corrected (e.g. the frame count), for the operator.
+  const std::vector<std::string>& notes() const { return notes_; }
 
   const std::string& dir() const { return dir_; }
   const SessionInfo& info() const { return info_; }
@@ -80,6 +86,7 @@ class Session {
   std::string dir_;
   SessionInfo info_;
   Rig rig_;
+  std::vector<std::string> notes_;
 };
 
 struct SessionWriterOptions {

@@ -57,8 +57,10 @@ void AddCarveCommand(CLI::App& app) {
     if (coordinator)
       std::cout << "carve: " << *session << " (" << ToString(opt->carve.carver) << ", " << opt->carve.voxel_size * 100
                 << " cm voxels, tolerate " << opt->carve.max_rejections << ")" << std::endl;
-    const distributed::CarveStage stage =
-        distributed::MakeCarveStage(std::make_shared<const Session>(Session::Open(*session)), *opt);
+    auto opened = std::make_shared<const Session>(Session::Open(*session));
+    if (coordinator)
+      for (const std::string& n : opened->notes()) std::cout << "  note: " << n << std::endl;
+    const distributed::CarveStage stage = distributed::MakeCarveStage(opened, *opt);
     ProgressBar bar("carve", coordinator);
     ro.on_progress = [&bar](int done, int total) {
       if (done > 0) bar.Update(done, total);  // drawn after the first frame, as before

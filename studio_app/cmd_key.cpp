@@ -91,6 +91,7 @@ void AddKeyCommand(CLI::App& app) {
     if (coordinator) {
       std::printf("key: %s, %d cameras, frames %d..%d%s\n", a->session.c_str(), session->rig().CameraCount(),
                   session->first_frame(), session->end_frame() - 1, o.auto_tune ? ", auto-tuning per camera" : "");
+      for (const std::string& n : session->notes()) std::printf("  note: %s\n", n.c_str());
       std::fflush(stdout);
     }
 

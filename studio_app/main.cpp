@@ -73,7 +73,12 @@ int main(int argc, char** argv) {
     std::cerr << "hullcap: the config file " << config_file << " cannot be read (missing or not readable).\n";
     return 2;
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // Help and version (0) and a command's own exit code (CLI::RuntimeError, e.g. 3 for an unusable
+    // scan) stay; every wrong command line (an unknown option, a missing or malformed value) is a
+    // refusal like any other: 2.
+    const int code = app.exit(e);
+    if (code == 0 || dynamic_cast<const CLI::RuntimeError*>(&e) != nullptr) return code;
+    return 2;
   } catch (const hullcap::InputError& e) {
     std::cerr << "hullcap: " << e.what() << "\n";
     return 2;

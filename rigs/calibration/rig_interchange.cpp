@@ -102,6 +102,7 @@ RigImport FinishImportedRig(Rig rig, const RigImportOptions& o, const std::strin
                        std::to_string(centre.x()) + ", " + std::to_string(centre.y()) + ", " +
                        std::to_string(centre.z()) + ") m");
   }
+  for (std::string& note : OrthonormaliseRotations(&rig, source)) warnings.push_back(std::move(note));
   ValidateRig(rig, source);
   return {rig, warnings};
 }

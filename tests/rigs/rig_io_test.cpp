@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 
 namespace hullcap {
@@ -69,6 +70,25 @@ TEST_F(RigValidation, NonRotationIsRejected) {
   const std::string msg = ErrorOf(doc);
   EXPECT_NE(msg.find("cam05"), std::string::npos) << msg;
   EXPECT_NE(msg.find("not a rotation"), std::string::npos) << msg;
+}
+
+// A real calibration printed to 6 decimals is a rotation but for rounding: it is made exactly
+// orthonormal and the correction is named; what is clearly not a rotation is still refused.
+TEST_F(RigValidation, RoundedRotationIsOrthonormalisedAndNamed) {
+  for (int k = 0; k < 9; ++k) {
+    const double v = doc["cameras"][3]["R"][k].get<double>();
+    doc["cameras"][3]["R"][k] = std::round(v * 1e6) / 1e6 + (k == 4 ? 2e-6 : 0.0);
+  }
+  std::vector<std::string> notes;
+  const Rig rig = ParseRig(doc.dump(), "rounded_rig.json", &notes);
+  const Eigen::Matrix3d& R = rig.cameras[3].cam_from_world_R;
+  EXPECT_LT((R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("cam03"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[0].find("rounded_rig.json"), std::string::npos) << notes[0];
+  doc["cameras"][3]["R"][4] = doc["cameras"][3]["R"][4].get<double>() + 0.01;
+  EXPECT_NE(ErrorOf(doc).find("not a rotation"), std::string::npos);
 }
 
 TEST_F(RigValidation, ReflectionIsRejected) {

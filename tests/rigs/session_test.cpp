@@ -1,12 +1,16 @@
+#include "rigs/image_file.h"
 #include "rigs/input_error.h"
 #include "rigs/ring_rig.h"
 #include "rigs/session.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <vector>
 
 namespace hullcap {
 namespace fs = std::filesystem;
@@ -97,6 +101,78 @@ TEST_F(SessionTest, WrongSizeFrameIsReported) {
   std::string err;
   EXPECT_TRUE(Session::Open(dir).ReadFrame(0, 10, &err).empty());
   EXPECT_NE(err.find("wrong size 10x10"), std::string::npos) << err;
+}
+
+// A header claiming 60000 x 60000 pixels is refused before anything is decoded.
+TEST_F(SessionTest, HugeHeaderIsAWrongSizeFrame) {
+  WriteAll();
+  const fs::path p = fs::path(dir) / "frames" / "cam01" / "000011.png";
+  std::string png;
+  {
+    std::ifstream in(p, std::ios::binary);
+    png.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (int k : {16, 20}) png[std::size_t(k)] = 0, png[std::size_t(k) + 1] = 0, png[std::size_t(k) + 2] = char(0xea),
+                          png[std::size_t(k) + 3] = char(0x60);  // 60000
+  std::ofstream(p, std::ios::binary | std::ios::trunc) << png;
+  int w = 0, h = 0;
+  ASSERT_TRUE(ImageHeaderSize(p.string(), &w, &h));
+  EXPECT_EQ(w, 60000);
+  EXPECT_EQ(h, 60000);
+  std::string err;
+  EXPECT_TRUE(Session::Open(dir).ReadFrame(1, 11, &err).empty());
+  EXPECT_NE(err.find("wrong size 60000x60000"), std::string::npos) << err;
+  EXPECT_NE(err.find("cam01"), std::string::npos) << err;
+}
+
+// A frame count the files cannot meet is cut to the frames there are and said; memory and work
+// never follow the claim.
+TEST_F(SessionTest, ClaimedFrameCountBeyondTheFilesIsCut) {
+  WriteAll();
+  const std::string json_path = (fs::path(dir) / "session.json").string();
+  std::string text;
+  {
+    std::ifstream in(json_path);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::size_t at = text.find("\"frame_count\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t colon = text.find(':', at), end = text.find_first_of(",}", colon);
+  text = text.substr(0, colon + 1) + "2000000000" + text.substr(end);
+  std::ofstream(json_path, std::ios::trunc) << text;
+  const Session s = Session::Open(dir);
+  EXPECT_EQ(s.info().frame_count, 4);
+  EXPECT_EQ(s.end_frame(), 14);
+  ASSERT_EQ(s.notes().size(), 1u);
+  EXPECT_NE(s.notes()[0].find("2000000000"), std::string::npos) << s.notes()[0];
+  EXPECT_NE(s.notes()[0].find("session.json"), std::string::npos) << s.notes()[0];
+  // A gap at the end of one camera only is not a cut: another camera has the frame.
+  fs::remove(fs::path(dir) / "frames" / "cam00" / "000013.png");
+  EXPECT_EQ(Session::Open(dir).info().frame_count, 4);
+}
+
+TEST(ImageFile, HeaderSizesOfPngAndJpeg) {
+  const std::string base = (fs::temp_directory_path() / ("hullcap_image_file_" + std::to_string(::getpid()))).string();
+  const cv::Mat img(37, 53, CV_8UC3, cv::Scalar(10, 20, 30));
+  for (const char* ext : {".png", ".jpg"}) {
+    std::vector<std::uint8_t> buf;
+    ASSERT_TRUE(cv::imencode(ext, img, buf));
+    const std::string path = base + ext;
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(buf.data()), std::streamsize(buf.size()));
+    int w = 0, h = 0;
+    ASSERT_TRUE(ImageHeaderSize(path, &w, &h)) << ext;
+    EXPECT_EQ(w, 53) << ext;
+    EXPECT_EQ(h, 37) << ext;
+    EXPECT_TRUE(ReadImageFile(path, cv::IMREAD_COLOR, 53, 37).ok()) << ext;
+    EXPECT_EQ(ReadImageFile(path, cv::IMREAD_COLOR, 64, 48).status, ImageReadStatus::kWrongSize) << ext;
+    fs::remove(path);
+  }
+  EXPECT_EQ(ReadImageFile(base + ".missing.png", cv::IMREAD_COLOR, 0, 0).status, ImageReadStatus::kMissing);
+  std::ofstream(base + ".txt") << "not an image";
+  int w = 0, h = 0;
+  EXPECT_FALSE(ImageHeaderSize(base + ".txt", &w, &h));
+  EXPECT_EQ(ReadImageFile(base + ".txt", cv::IMREAD_COLOR, 0, 0).status, ImageReadStatus::kUnreadable);
+  fs::remove(base + ".txt");
 }
 
 TEST_F(SessionTest, BrokenSessionJsonNamesField) {

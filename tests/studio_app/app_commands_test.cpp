@@ -181,6 +181,21 @@ TEST_F(TrackedSessionTest, ConfigFileSetsOptionsAndNamesAnUnknownOne) {
   EXPECT_NE(r.output.find("missing.toml cannot be read"), std::string::npos) << r.output;
 }
 
+// A wrong command line is a refusal (exit 2) naming what is wrong; help stays 0.
+TEST_F(TrackedSessionTest, WrongCommandLinesExitTwo) {
+  CommandRun r = Hullcap("carve " + dir_.string() + " --voxle 0.01");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("voxle"), std::string::npos) << r.output;
+  r = Hullcap("carve " + dir_.string() + " --voxel");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = Hullcap("carve " + dir_.string() + " --voxel ten");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = Hullcap("nosuchcommand");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = Hullcap("carve --help");
+  EXPECT_EQ(r.code, 0) << r.output;
+}
+
 TEST_F(TrackedSessionTest, ReportRendersViewsPlotsAndFlaggedFrames) {
   const CommandRun r = Hullcap("report " + dir_.string() + " --size 160 --joints LeftArm,LeftForeArm,NoSuchJoint");
   ASSERT_EQ(r.code, 0) << r.output;
