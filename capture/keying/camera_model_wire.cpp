@@ -101,7 +101,8 @@ CameraModelBuild DecodeCameraModel(const Session& session, int camera, const std
   } catch (const std::exception& e) {
     throw InputError(source + ": not a keyer model of this hullcap build (" + e.what() + ")");
   }
-  out.model = KeyerModel::Build(cam.name, cam.width, cam.height, stats, out.tuning.options);
+  out.model = KeyerModel::Build(cam.name, cam.width, cam.height, stats, out.tuning.options,
+                                HardShadowRegion(cam, session.rig().capture_volume, out.tuning.options.shadow.floor_reach));
   return out;
 }
 

@@ -20,7 +20,7 @@ constexpr int kFlagNameCount = int(sizeof(kFlagNameTable) / sizeof(kFlagNameTabl
 
 // The constants of rules (b) and (c) in the kernel's fixed-point units (see keyer_model.h).
 struct KernelConstants {
-  int alpha_min_q, alpha_max_q;  // Q8
+  int alpha_min_q, hard_alpha_min_q, alpha_max_q;  // Q8
   int chroma_scale_q;            // Q8, shadow residual allowed per unit of tol
   int chroma_fraction_q;         // Q8
   int near_scale_q;              // Q8, rule (c) distance per unit of tol
@@ -31,10 +31,11 @@ struct KernelConstants {
 
 // Rules (b) and (c) for a pixel that failed rule (a): a RawClass code.
 inline std::uint8_t ClassifyChanged(const std::uint8_t* in, const std::uint8_t* mean, const std::uint8_t* tol,
-                                    std::uint32_t inv_sum, const KernelConstants& k, const ChromaTable& chroma) {
+                                    std::uint32_t inv_sum, int alpha_min_q, const KernelConstants& k,
+                                    const ChromaTable& chroma) {
   if (k.shadow) {
     const int alpha_q = int((std::uint32_t(in[0] + in[1] + in[2]) * inv_sum) >> 12);  // Q8 brightness ratio
-    if (alpha_q >= k.alpha_min_q && alpha_q <= k.alpha_max_q) {
+    if (alpha_q >= alpha_min_q && alpha_q <= k.alpha_max_q) {
       bool shadow = true;
       for (int c = 0; c < 3 && shadow; ++c) {
         const int pred16 = (alpha_q * mean[c]) >> 4;  // Q4 predicted level
@@ -117,15 +118,16 @@ std::uint64_t KeyRows(const KeyerModel& model, const cv::Mat& image, int y0, int
     }
     return sum;
   }
-  const KernelConstants k{model.alpha_min_q(),      model.alpha_max_q(),  model.chroma_scale_q(),
-                          model.chroma_fraction_q(), model.near_scale_q(), model.edge_drop_q(),
-                          model.options().shadow.enabled};
+  const KernelConstants k{model.alpha_min_q(),       model.hard_alpha_min_q(), model.alpha_max_q(),
+                          model.chroma_scale_q(),    model.chroma_fraction_q(), model.near_scale_q(),
+                          model.edge_drop_q(),       model.options().shadow.enabled};
   for (int y = y0; y < y1; ++y) {
     const std::size_t row = std::size_t(y) * width;
     const std::uint8_t* px = image.ptr<std::uint8_t>(y);
     const std::uint8_t* mean = model.mean_bgr() + 3 * row;
     const std::uint8_t* tol = model.tol_bgr() + 3 * row;
     const std::uint16_t* inv_sum = model.inv_sum() + row;
+    const std::uint8_t* region = model.hard_shadow_region() ? model.hard_shadow_region() + row : nullptr;
     std::uint8_t* out = raw->ptr<std::uint8_t>(y);
     // Pass 1, branch-free and vectorised: rule (a), the clean-plate box test.
     sum += BoxRow(px, mean, tol, out, width);
@@ -140,15 +142,66 @@ std::uint64_t KeyRows(const KeyerModel& model, const cv::Mat& image, int y0, int
           continue;
         }
       }
-      if (out[x]) out[x] = ClassifyChanged(px + 3 * x, mean + 3 * x, tol + 3 * x, inv_sum[x], k, chroma);
+      if (out[x])
+        out[x] = ClassifyChanged(px + 3 * x, mean + 3 * x, tol + 3 * x, inv_sum[x],
+                                 !region || region[x] ? k.hard_alpha_min_q : k.alpha_min_q, k, chroma);
       ++x;
     }
   }
   return sum;
 }
 
-void ResolveShadowEdges(const KeyerModel& model, cv::Mat* raw, int y0, int y1) {
+namespace {
+// The spill test of step 2 for the deep shadow at (x, y), next to unchanged background: true when
+// the pixel is better explained as blue spill over a garment colour F within `radius`
+// (I = S + m (F - S), 0 <= m <= 1, S the plate; F the interior foreground pixel that explains it
+// best) than as a shadow (I = alpha S), comparing the residuals' lengths with one sigma of noise
+// in the spill's favour. Without an interior foreground pixel near it, it is a shadow's edge.
+bool ExplainedBySpill(const KeyerModel& model, const cv::Mat& image, const cv::Mat& raw, int x, int y, int radius) {
+  const int width = raw.cols, height = raw.rows;
+  const std::size_t at = std::size_t(y) * width + x;
+  const std::uint8_t* in = image.ptr<std::uint8_t>(y) + 3 * x;
+  const std::uint8_t* mean = model.mean_bgr() + 3 * at;
+  const std::uint8_t* tol = model.tol_bgr() + 3 * at;
+  double sum_i = 0, sum_m = 0, noise2 = 0, d_in[3];
+  for (int c = 0; c < 3; ++c) {
+    sum_i += in[c], sum_m += mean[c];
+    d_in[c] = double(in[c]) - mean[c];
+    const double sigma = tol[c] / model.options().stat.threshold;
+    noise2 += sigma * sigma;
+  }
+  const double alpha = sum_i / std::max(1.0, sum_m);
+  double shadow2 = 0;
+  for (int c = 0; c < 3; ++c) shadow2 += (in[c] - alpha * mean[c]) * (in[c] - alpha * mean[c]);
+  double spill2 = -1;
+  for (int v = std::max(0, y - radius); v <= std::min(height - 1, y + radius); ++v) {
+    const std::uint8_t* r = raw.ptr<std::uint8_t>(v);
+    const std::uint8_t* px = image.ptr<std::uint8_t>(v);
+    for (int u = std::max(0, x - radius); u <= std::min(width - 1, x + radius); ++u) {
+      // F is a garment's own colour: a foreground pixel inside foreground, not an outline pixel
+      // that is itself a mixture with the background.
+      if (r[u] != kRawForeground || u == 0 || u == width - 1 || v == 0 || v == height - 1) continue;
+      if (r[u - 1] != kRawForeground || r[u + 1] != kRawForeground || raw.ptr<std::uint8_t>(v - 1)[u] != kRawForeground ||
+          raw.ptr<std::uint8_t>(v + 1)[u] != kRawForeground)
+        continue;
+      const std::uint8_t* f = px + 3 * u;
+      double d[3], dd = 0, di = 0;
+      for (int c = 0; c < 3; ++c) d[c] = double(f[c]) - mean[c], dd += d[c] * d[c], di += d[c] * d_in[c];
+      const double m = dd > 0 ? std::clamp(di / dd, 0.0, 1.0) : 0.0;
+      double e2 = 0;
+      for (int c = 0; c < 3; ++c) e2 += (d_in[c] - m * d[c]) * (d_in[c] - m * d[c]);
+      if (spill2 < 0 || e2 < spill2) spill2 = e2;
+    }
+  }
+  if (spill2 < 0) return false;
+  return std::sqrt(spill2) <= std::sqrt(shadow2) + std::sqrt(noise2);
+}
+}  // namespace
+
+void ResolveShadowEdges(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw, int y0, int y1) {
   const int radius = model.options().shadow.edge_radius;
+  const int spill_radius = model.options().shadow.spill_radius;
+  const std::uint8_t* region = model.hard_shadow_region();
   const int width = raw->cols, height = raw->rows;
   for (int y = y0; y < y1; ++y) {
     std::uint8_t* row = raw->ptr<std::uint8_t>(y);
@@ -166,8 +219,12 @@ void ResolveShadowEdges(const KeyerModel& model, cv::Mat* raw, int y0, int y1) {
             break;
           }
       }
-      // Decided pixels take codes other than kRawUnchanged, so later decisions read the same input.
-      row[x] = near_unchanged ? kRawForeground : kRawKeyed;
+      // Where no hard shadow can lie (or with the spill test off), every such pixel is foreground.
+      const bool may_be_hard = spill_radius > 0 && (!region || region[std::size_t(y) * width + x]);
+      const bool foreground = near_unchanged && (!may_be_hard || ExplainedBySpill(model, image, *raw, x, y, spill_radius));
+      // Decided pixels take codes other than kRawUnchanged and kRawForeground, so later decisions
+      // read the same input.
+      row[x] = foreground ? kRawEdgeForeground : kRawKeyed;
     }
   }
 }
@@ -176,7 +233,7 @@ void FinishRaw(cv::Mat* raw, int y0, int y1) {
   const int width = raw->cols;
   for (int y = y0; y < y1; ++y) {
     std::uint8_t* row = raw->ptr<std::uint8_t>(y);
-    for (int x = 0; x < width; ++x) row[x] = row[x] == kRawForeground ? 255 : 0;
+    for (int x = 0; x < width; ++x) row[x] = row[x] == kRawForeground || row[x] == kRawEdgeForeground ? 255 : 0;
   }
 }
 
@@ -232,7 +289,7 @@ std::uint64_t KeyRaw(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw
                      model.options().shadow.edge_radius > 0;
   if (!parallel) {
     const std::uint64_t sum = KeyRows(model, image, 0, height, raw);
-    if (edges) ResolveShadowEdges(model, raw, 0, height);
+    if (edges) ResolveShadowEdges(model, image, raw, 0, height);
     if (model.mode() == KeyerMode::kCombined) FinishRaw(raw, 0, height);
     return sum;
   }
@@ -242,7 +299,9 @@ std::uint64_t KeyRaw(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw
       [&](const tbb::blocked_range<int>& r, std::uint64_t acc) { return acc + KeyRows(model, image, r.begin(), r.end(), raw); },
       [](std::uint64_t a, std::uint64_t b) { return a + b; });
   if (edges)
-    tbb::parallel_for(rows, [&](const tbb::blocked_range<int>& r) { ResolveShadowEdges(model, raw, r.begin(), r.end()); });
+    tbb::parallel_for(rows, [&](const tbb::blocked_range<int>& r) {
+      ResolveShadowEdges(model, image, raw, r.begin(), r.end());
+    });
   if (model.mode() == KeyerMode::kCombined)
     tbb::parallel_for(rows, [&](const tbb::blocked_range<int>& r) { FinishRaw(raw, r.begin(), r.end()); });
   return sum;
@@ -332,7 +391,7 @@ bool ReferenceIsForeground(const cv::Vec3b& bgr, const cv::Vec3f& mean, const cv
   if (delta <= o.stat.threshold) return false;
   if (o.shadow.enabled && sum_m > 0) {
     const double alpha = sum_i / sum_m;
-    if (alpha >= o.shadow.alpha_min && alpha <= o.shadow.alpha_max) {
+    if (alpha >= o.shadow.hard_alpha_min && alpha <= o.shadow.alpha_max) {
       bool shadow = true;
       for (int c = 0; c < 3; ++c) {
         const double pred = alpha * mean[c];

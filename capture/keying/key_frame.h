@@ -55,8 +55,10 @@ struct KeyScratch {
 //     allocated by the caller), as RawClass codes; `image` must be CV_8UC3 of the model's size.
 //     Returns the sum of B + G + R over those rows (for the brightness check). In chroma-only mode
 //     it writes the final 0 / 255 directly.
-//  2. ResolveShadowEdges: deep-shadow pixels near unchanged background become foreground (needs
-//     the rows within shadow.edge_radius of [y0, y1) done by step 1).
+//  2. ResolveShadowEdges: deep-shadow pixels near unchanged background become foreground when
+//     blue spill over a foreground colour within shadow.spill_radius explains them better than a
+//     shadow does (always, with spill_radius 0); the others are a hard shadow's edge (background).
+//     Needs the rows within max(edge_radius, spill_radius) of [y0, y1) done by step 1.
 //  3. FinishRaw: codes to 0 / 255.
 //  4. RefineOutline (combined mode, cleanup.outline_min_mix > 0): outline pixels that are mostly
 //     screen by their mixing ratio are dropped. Returns how many.
@@ -65,10 +67,11 @@ enum RawClass : std::uint8_t {
   kRawChanged = 1,      // (between the passes of step 1 only)
   kRawDeepShadow = 2,   // rule (b), far darker than rule (a)'s limit: step 2 decides
   kRawKeyed = 4,        // changed, but background by rule (b) or (c)
+  kRawEdgeForeground = 8,  // a deep shadow that step 2 decided is foreground (spill at an outline)
   kRawForeground = 255,
 };
 std::uint64_t KeyRows(const KeyerModel& model, const cv::Mat& image, int y0, int y1, cv::Mat* raw);
-void ResolveShadowEdges(const KeyerModel& model, cv::Mat* raw, int y0, int y1);
+void ResolveShadowEdges(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw, int y0, int y1);
 void FinishRaw(cv::Mat* raw, int y0, int y1);
 int RefineOutline(const KeyerModel& model, const cv::Mat& image, cv::Mat* raw);
 // All three steps over the whole image, optionally row-parallel; `raw` is (re)allocated. Returns
@@ -88,7 +91,8 @@ std::vector<KeyResult> KeyFrameset(const std::vector<KeyerModel>& models, const 
                                    int frame = -1);
 
 // Float reference of the per-pixel rules (a) to (c) (docs/keying.md) straight from the clean-plate
-// mean, the effective sigma (EffectiveSigma) and exact HSV; slow. For tests of the integer kernel.
+// mean, the effective sigma (EffectiveSigma) and exact HSV, as for a model without a hard-shadow
+// region (shadows down to shadow.hard_alpha_min); slow. For tests of the integer kernel.
 bool ReferenceIsForeground(const cv::Vec3b& bgr, const cv::Vec3f& mean, const cv::Vec3f& sigma, bool have_plate,
                            const KeyerOptions& options);
 

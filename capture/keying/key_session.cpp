@@ -3,6 +3,7 @@
 #include "capture/keying/key_frame.h"
 #include "capture/keying/key_preview.h"
 #include "rigs/atomic_file.h"
+#include "rigs/image_file.h"
 #include "rigs/input_error.h"
 #include "rigs/session.h"
 
@@ -136,7 +137,8 @@ CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeyS
   }
   CleanPlateStats stats = ComputeCleanPlateStats(cam.name, cam.width, cam.height, plates);
   stats.warnings.insert(stats.warnings.begin(), plate_warnings.begin(), plate_warnings.end());
-  out.model = KeyerModel::Build(cam.name, cam.width, cam.height, stats, settings);
+  out.model = KeyerModel::Build(cam.name, cam.width, cam.height, stats, settings,
+                                HardShadowRegion(cam, session.rig().capture_volume, settings.shadow.floor_reach));
   if (stats_out) *stats_out = std::move(stats);
   return out;
 }
@@ -231,13 +233,25 @@ KeyedCameraFrame KeyCameraFrame(const Session& session, const KeySessionPlan& pl
   const std::string path = session.FramePath(camera, frame);
   cv::Mat image;
   std::string read_problem;
+  bool header_wrong_size = false;
   if (!fs::exists(path)) {
     read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) + ": missing file " + path;
   } else {
-    image = cv::imread(path, cv::IMREAD_COLOR);
-    if (image.empty())
-      read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) +
-                     ": unreadable or truncated image " + path;
+    // The header's size is checked against the rig before decoding (a damaged header cannot claim
+    // gigabytes); a decoded image of the wrong size is left to KeyFrame, which flags it.
+    const Camera& cam = session.rig().cameras[std::size_t(camera)];
+    int w = 0, h = 0;
+    if (ImageHeaderSize(path, &w, &h) && (w != cam.width || h != cam.height)) {
+      header_wrong_size = true;
+      read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) + ": wrong size " +
+                     std::to_string(w) + "x" + std::to_string(h) + " in the header of " + path + ", the rig says " +
+                     std::to_string(cam.width) + "x" + std::to_string(cam.height);
+    } else {
+      const ImageRead ir = ReadImageFile(path, cv::IMREAD_COLOR, 0, 0);
+      image = ir.image;
+      if (!ir.ok())
+        read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) + ": " + ir.why + " " + path;
+    }
   }
   KeyFrameOptions ko;
   ko.frame = frame;
@@ -245,6 +259,7 @@ KeyedCameraFrame KeyCameraFrame(const Session& session, const KeySessionPlan& pl
   const double k0 = Now();
   KeyResult r = KeyFrame(model, image, ko, scratch);
   *keying_seconds = Now() - k0;
+  if (header_wrong_size) r.flags = (r.flags & ~std::uint32_t(kFlagMissing)) | kFlagWrongSize;
   if (!read_problem.empty()) r.warnings.assign(1, read_problem + "; silhouette flagged");
   rec.flags = r.flags;
   rec.foreground_fraction = r.foreground_fraction;

@@ -14,7 +14,7 @@ const char* ToString(KeyerMode mode) {
 }
 
 KeyerModel KeyerModel::Build(const std::string& camera, int width, int height, const CleanPlateStats& stats,
-                             const KeyerOptions& options) {
+                             const KeyerOptions& options, const cv::Mat& hard_shadow_region) {
   const std::string error = options.Check();
   if (!error.empty()) throw InputError("camera " + camera + ": " + error);
   if (width <= 0 || height <= 0)
@@ -30,11 +30,22 @@ KeyerModel KeyerModel::Build(const std::string& camera, int width, int height, c
 
   const auto q8 = [](double v) { return int(std::lround(256.0 * v)); };
   d->alpha_min_q = q8(options.shadow.alpha_min);
+  d->hard_alpha_min_q = q8(options.shadow.hard_alpha_min);
   d->alpha_max_q = q8(options.shadow.alpha_max);
   d->chroma_scale_q = q8(options.shadow.chroma_threshold / options.stat.threshold);
   d->chroma_fraction_q = q8(options.shadow.chroma_fraction);
   d->near_scale_q = q8(options.stat.near_threshold / options.stat.threshold);
   d->edge_drop_q = options.shadow.edge_radius > 0 ? q8(options.shadow.edge_alpha_drop) : -1;
+  if (!hard_shadow_region.empty()) {
+    if (hard_shadow_region.cols != width || hard_shadow_region.rows != height || hard_shadow_region.type() != CV_8UC1) {
+      d->warnings.push_back("camera " + camera + ": the hard-shadow region is not a " + std::to_string(width) + "x" +
+                            std::to_string(height) + " 8-bit mask; hard shadows are looked for everywhere");
+    } else {
+      d->hard_shadow_region.resize(std::size_t(width) * height);
+      for (int y = 0; y < height; ++y)
+        std::copy_n(hard_shadow_region.ptr<std::uint8_t>(y), width, d->hard_shadow_region.data() + std::size_t(y) * width);
+    }
+  }
 
   const bool size_ok = !stats.empty() && stats.width() == width && stats.height() == height &&
                        stats.mean.type() == CV_32FC3 && stats.stddev.type() == CV_32FC3;
@@ -91,6 +102,26 @@ KeyerModel KeyerModel::Build(const std::string& camera, int width, int height, c
   for (double b : row_brightness) total += b;
   d->plate_brightness = total / height;
   return KeyerModel(std::move(d));
+}
+
+cv::Mat HardShadowRegion(const Camera& camera, const CaptureVolume& volume, double reach) {
+  if (!(reach > 0)) return cv::Mat();
+  const int W = camera.width, H = camera.height, step = 4;
+  cv::Mat region(H, W, CV_8UC1, cv::Scalar(0));
+  const Eigen::Vector3d C = camera.Centre();
+  const double x0 = volume.min.x() - reach, x1 = volume.max.x() + reach;
+  const double y0 = volume.min.y() - reach, y1 = volume.max.y() + reach;
+  tbb::parallel_for(0, (H + step - 1) / step, [&](int by) {
+    for (int bx = 0; bx < (W + step - 1) / step; ++bx) {
+      const int u = std::min(W - 1, bx * step + step / 2), v = std::min(H - 1, by * step + step / 2);
+      const Eigen::Vector3d d = camera.PixelRay(Eigen::Vector2d(u, v));
+      if (!(d.z() < 0) || !(C.z() > 0)) continue;
+      const Eigen::Vector3d hit = C - (C.z() / d.z()) * d;
+      if (hit.x() < x0 || hit.x() > x1 || hit.y() < y0 || hit.y() > y1) continue;
+      region(cv::Rect(bx * step, by * step, std::min(step, W - bx * step), std::min(step, H - by * step))).setTo(255);
+    }
+  });
+  return region;
 }
 
 }  // namespace hullcap::keying

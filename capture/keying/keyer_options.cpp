@@ -44,6 +44,8 @@ std::string StatisticalOptions::Check() const {
 std::string ShadowOptions::Check() const {
   if (!Finite(alpha_min) || alpha_min <= 0 || alpha_min >= 1) return Field("shadow", "alpha_min", "must be in (0, 1)");
   if (!Finite(alpha_max) || alpha_max < 1 || alpha_max > 4) return Field("shadow", "alpha_max", "must be in [1, 4]");
+  if (!Finite(hard_alpha_min) || hard_alpha_min <= 0 || hard_alpha_min >= 1)
+    return Field("shadow", "hard_alpha_min", "must be in (0, 1)");
   if (!Finite(chroma_threshold) || chroma_threshold < 0 || chroma_threshold > 50)
     return Field("shadow", "chroma_threshold", "must be in [0, 50] sigmas");
   if (!Finite(chroma_fraction) || chroma_fraction < 0 || chroma_fraction > 0.5)
@@ -51,6 +53,9 @@ std::string ShadowOptions::Check() const {
   if (edge_radius < 0 || edge_radius > 8) return Field("shadow", "edge_radius", "must be in [0, 8] pixels");
   if (!Finite(edge_alpha_drop) || edge_alpha_drop < 0 || edge_alpha_drop > 1)
     return Field("shadow", "edge_alpha_drop", "must be in [0, 1]");
+  if (spill_radius < 0 || spill_radius > 8) return Field("shadow", "spill_radius", "must be in [0, 8] pixels");
+  if (!Finite(floor_reach) || floor_reach < 0 || floor_reach > 100)
+    return Field("shadow", "floor_reach", "must be in [0, 100] metres");
   return "";
 }
 
@@ -103,10 +108,13 @@ void VisitFields(KeyerOptions& o, Visitor&& v) {
   v("shadow", "enabled", o.shadow.enabled);
   v("shadow", "alpha_min", o.shadow.alpha_min);
   v("shadow", "alpha_max", o.shadow.alpha_max);
+  v("shadow", "hard_alpha_min", o.shadow.hard_alpha_min);
   v("shadow", "chroma_threshold", o.shadow.chroma_threshold);
   v("shadow", "chroma_fraction", o.shadow.chroma_fraction);
   v("shadow", "edge_radius", o.shadow.edge_radius);
   v("shadow", "edge_alpha_drop", o.shadow.edge_alpha_drop);
+  v("shadow", "spill_radius", o.shadow.spill_radius);
+  v("shadow", "floor_reach", o.shadow.floor_reach);
   v("cleanup", "outline_min_mix", o.cleanup.outline_min_mix);
   v("cleanup", "open_radius", o.cleanup.open_radius);
   v("cleanup", "close_radius", o.cleanup.close_radius);

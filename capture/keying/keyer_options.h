@@ -5,8 +5,10 @@
 //   (a) it matches the per-pixel clean-plate model: max over B, G, R of |I - mean| / sigma <= threshold
 //       (the statistical background model of Park & Aggarwal's view-and-model-based tracker);
 //   (b) it is a shadow or highlight of the clean plate: I ~ alpha * mean with alpha in
-//       [alpha_min, alpha_max] and the chromaticity residual within the tolerance; a deep shadow
-//       right next to unchanged background is rejected (shadows are soft, spill at an outline is not);
+//       [alpha_min, alpha_max] (down to hard_alpha_min where the calibration says a hard shadow
+//       can lie) and the chromaticity residual within the tolerance; a deep shadow right next to
+//       unchanged background is rejected when blue spill over a nearby garment colour explains it
+//       better than a shadow (spill at an outline mimics a shadow; a hard shadow's edge does not);
 //   (c) it has the screen's colour (hue window, saturation and value thresholds) and is still
 //       near the clean plate (max normalised distance <= near_threshold): slow lighting drift.
 // Without a clean plate only (c)'s colour test is left (pure chroma keying).
@@ -42,6 +44,9 @@ struct StatisticalOptions {
 struct ShadowOptions {
   bool enabled = true;
   double alpha_min = 0.30;         // darkest shadow as a fraction of the clean plate's brightness
+  // ... where a hard shadow can lie (the hard-shadow region; everywhere when the model has none):
+  // a hard key light's shadow can take 75 % of the floor's light.
+  double hard_alpha_min = 0.20;
   double alpha_max = 1.25;         // brightest highlight
   double chroma_threshold = 3.5;   // chromaticity residual allowed, in sigmas of each channel
   double chroma_fraction = 0.03;   // plus this fraction of the predicted level (coloured shadow light)
@@ -50,7 +55,19 @@ struct ShadowOptions {
   // of an unchanged pixel is not one; it is a dark body pixel whose blue spill mimics a shadow
   // (dark navy at the outline), so it stays foreground.
   int edge_radius = 2;             // pixels; 0 = off
-  double edge_alpha_drop = 0.2;    // brightness ratio; the steepest shadow falls ~0.08 per pixel
+  double edge_alpha_drop = 0.2;    // brightness ratio; the steepest soft shadow falls ~0.08 per pixel
+  // Hard shadows (a key light's sharp edge) are that dark right next to unchanged floor too. Where
+  // the camera sees floor a shadow can reach (KeyerModel's hard-shadow region; everywhere when the
+  // model has none), such a pixel stays foreground only when it is better explained as blue spill
+  // over a garment colour F (an interior foreground pixel within spill_radius, the one that fits
+  // best) mixed with the screen, I = S + m (F - S), 0 <= m <= 1, S the plate, than as a shadow,
+  // I = alpha S: by the residuals' lengths, one sigma of noise in the spill's favour. With no
+  // interior foreground near it, it is a shadow's edge. 0 = always foreground (soft shadows only).
+  int spill_radius = 3;            // pixels
+  // The hard-shadow region (HardShadowRegion): pixels whose ray meets the floor within this many
+  // metres of the capture volume's footprint, where the performer's shadows can fall (a 2 m body
+  // under key lights 40 degrees above the floor casts 2.4 m). 0 = no region: everywhere.
+  double floor_reach = 2.5;        // metres
   std::string Check() const;
 };
 

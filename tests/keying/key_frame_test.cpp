@@ -266,5 +266,84 @@ TEST(KeyerModel, BadOptionsThrowNamingCameraAndField) {
   }
 }
 
+// A hard shadow: the plate at 35 % of its light inside a sharp-edged rectangle (a one-pixel
+// ramp), a dark grey shoe standing in it and touching its edge, and a navy strip with 45 % blue
+// spill at its outline on unchanged screen. Returns the image; masks of the shoe, the shadowed
+// screen and the navy strip.
+cv::Mat HardShadowScene(const SyntheticStudioOptions& so, std::uint64_t seed, cv::Mat* shoe, cv::Mat* shadow,
+                        cv::Mat* navy) {
+  SyntheticStudioOptions empty = so;
+  empty.figure = false;
+  cv::Mat image = RenderSyntheticView(empty, seed).image;
+  const cv::Rect area(40, 150, 160, 50), boot(150, 150, 30, 24), strip(240, 60, 24, 120);
+  *shoe = cv::Mat::zeros(image.size(), CV_8UC1);
+  *shadow = cv::Mat::zeros(image.size(), CV_8UC1);
+  *navy = cv::Mat::zeros(image.size(), CV_8UC1);
+  (*shoe)(boot).setTo(255);
+  (*navy)(strip).setTo(255);
+  std::mt19937_64 rng(seed + 5);
+  std::normal_distribution<float> noise(0.0f, 1.5f);
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Point p(x, y);
+      cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
+      // Distance inside the shadow's rectangle: a ramp of one pixel at its edge.
+      const int inside = std::min({x - area.x, area.x + area.width - 1 - x, y - area.y, area.y + area.height - 1 - y});
+      const float f = inside < 0 ? 1.0f : inside == 0 ? 0.65f : 0.35f;
+      cv::Vec3f c(px[0], px[1], px[2]);
+      c *= f;
+      if (inside >= 0 && !boot.contains(p)) shadow->at<std::uint8_t>(y, x) = 255;
+      if (boot.contains(p)) c = cv::Vec3f(26, 28, 31) + cv::Vec3f(noise(rng), noise(rng), noise(rng));
+      if (strip.contains(p)) {
+        const int edge = std::min(x - strip.x, strip.x + strip.width - 1 - x);
+        const float mix = edge == 0 ? 0.45f : edge == 1 ? 0.2f : 0.0f;
+        c = (1.0f - mix) * (cv::Vec3f(48, 22, 18) + cv::Vec3f(noise(rng), noise(rng), noise(rng))) + mix * c;
+      }
+      for (int k = 0; k < 3; ++k) px[k] = cv::saturate_cast<std::uint8_t>(c[k]);
+    }
+  return image;
+}
+
+TEST(KeyFrame, HardShadowIsBackgroundAndTheShoeInItIsNot) {
+  SyntheticStudioOptions so;
+  so.shadow = false;
+  KeyerOptions hard, soft;
+  soft.shadow.spill_radius = 0;         // the soft-shadow rules
+  soft.shadow.hard_alpha_min = soft.shadow.alpha_min;
+  const KeyerModel model = ModelFor(so, hard), soft_model = ModelFor(so, soft);
+  cv::Mat shoe, shadow, navy;
+  const cv::Mat image = HardShadowScene(so, 21, &shoe, &shadow, &navy);
+  const KeyResult r = KeyFrame(model, image), s = KeyFrame(soft_model, image);
+  const int shadow_px = cv::countNonZero(shadow), shoe_px = cv::countNonZero(shoe), navy_px = cv::countNonZero(navy);
+  // The 65 %-darker floor is background up to its sharp edge ...
+  EXPECT_LT(cv::countNonZero(r.mask & shadow), shadow_px / 200) << "of " << shadow_px;
+  // ... the dark shoe standing in it stays foreground, and so does navy spill at an outline.
+  EXPECT_GT(cv::countNonZero(r.mask & shoe), shoe_px * 99 / 100);
+  EXPECT_GT(cv::countNonZero(r.mask & navy), navy_px * 98 / 100);
+  // The soft-shadow rules key the shadow's darkest part and its edge as foreground.
+  EXPECT_GT(cv::countNonZero(s.mask & shadow), shadow_px / 20);
+}
+
+TEST(KeyFrame, HardShadowRegionLimitsTheHardShadowRules) {
+  // A region that excludes the shadow: there, only the soft-shadow rules apply.
+  SyntheticStudioOptions so;
+  so.shadow = false;
+  const CleanPlateStats stats =
+      ComputeCleanPlateStats("camS", so.width, so.height, RenderSyntheticCleanPlates(so, 20, 77));
+  cv::Mat shoe, shadow, navy;
+  const cv::Mat image = HardShadowScene(so, 22, &shoe, &shadow, &navy);
+  const cv::Mat everywhere(so.height, so.width, CV_8UC1, cv::Scalar(255)), nowhere = cv::Mat::zeros(so.height, so.width, CV_8UC1);
+  const KeyResult in = KeyFrame(KeyerModel::Build("camS", so.width, so.height, stats, KeyerOptions(), everywhere), image);
+  const KeyResult out = KeyFrame(KeyerModel::Build("camS", so.width, so.height, stats, KeyerOptions(), nowhere), image);
+  const int shadow_px = cv::countNonZero(shadow);
+  EXPECT_LT(cv::countNonZero(in.mask & shadow), shadow_px / 200);
+  EXPECT_GT(cv::countNonZero(out.mask & shadow), shadow_px / 20);
+  // A region of the wrong size is ignored, with a warning.
+  const KeyerModel odd = KeyerModel::Build("camS", so.width, so.height, stats, KeyerOptions(), cv::Mat::zeros(4, 4, CV_8UC1));
+  EXPECT_EQ(odd.hard_shadow_region(), nullptr);
+  ASSERT_FALSE(odd.warnings().empty());
+  EXPECT_NE(odd.warnings().back().find("hard-shadow region"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace hullcap::keying

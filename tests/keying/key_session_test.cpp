@@ -61,6 +61,14 @@ class KeySessionTest : public ::testing::Test {
     cv::imwrite(s.FramePath(0, 3), cv::Mat(100, 120, CV_8UC3, cv::Scalar(180, 70, 20)));
     fs::remove(s.FramePath(1, 4));
     cv::imwrite(s.FramePath(0, 5), cv::Mat(240, 320, CV_8UC3, cv::Scalar(2, 2, 2)));
+    // A damaged header (cam 2, frame 2): the PNG claims 60000 x 60000 pixels.
+    std::string png = Encode(cv::Mat(240, 320, CV_8UC3, cv::Scalar(200, 80, 30)));
+    for (int k : {16, 20}) {
+      const std::uint32_t v = 60000;
+      png[std::size_t(k)] = char(v >> 24), png[std::size_t(k) + 1] = char((v >> 16) & 0xff),
+      png[std::size_t(k) + 2] = char((v >> 8) & 0xff), png[std::size_t(k) + 3] = char(v & 0xff);
+    }
+    std::ofstream(s.FramePath(2, 2), std::ios::binary) << png;
   }
   void TearDown() override {
     if (!std::getenv("HULLCAP_KEEP_TEST_SESSION")) fs::remove_all(dir_);
@@ -94,7 +102,7 @@ TEST_F(KeySessionTest, KeysFlagsAndEvaluates) {
   EXPECT_EQ(last_done, 3 * kFrames);
   EXPECT_EQ(calls, 3 * kFrames);
   EXPECT_EQ(r.frames_keyed, 3 * kFrames);
-  EXPECT_EQ(r.masks_written, 3 * kFrames - 2);  // no mask for the wrong-size and the missing frame
+  EXPECT_EQ(r.masks_written, 3 * kFrames - 3);  // no mask for the wrong-size, missing and 60000 x 60000 frames
   EXPECT_EQ(r.chroma_only_cameras, 1);
   EXPECT_EQ(r.previews_written, 3 * 3);
 
@@ -104,6 +112,10 @@ TEST_F(KeySessionTest, KeysFlagsAndEvaluates) {
   const std::string c0 = rig_.cameras[0].name, c1 = rig_.cameras[1].name, c2 = rig_.cameras[2].name;
   EXPECT_TRUE(back.Flags(c0, 3) & kFlagWrongSize);
   EXPECT_TRUE(back.Flags(c1, 4) & kFlagMissing);
+  EXPECT_TRUE(back.Flags(c2, 2) & kFlagWrongSize);
+  bool named = false;
+  for (const std::string& w : warnings) named |= w.find("60000x60000") != std::string::npos && w.find(c2) != std::string::npos;
+  EXPECT_TRUE(named);
   EXPECT_TRUE(back.Flags(c0, 5) & kFlagDark);
   EXPECT_TRUE(back.Flags(c0, 5) & kFlagAllForeground);
   EXPECT_TRUE(back.Flags(c2, 1) & kFlagChromaOnly);
@@ -114,7 +126,8 @@ TEST_F(KeySessionTest, KeysFlagsAndEvaluates) {
   for (int f : {0, 1, 2, 4}) EXPECT_EQ(back.Flags(c0, f) & kUnusableFlags, 0u) << f;
   EXPECT_EQ(back.Find(c0)->FlaggedFrames(), 2);
   EXPECT_EQ(back.Find(c1)->FlaggedFrames(), 1);
-  EXPECT_EQ(r.flagged, 3);
+  EXPECT_EQ(back.Find(c2)->FlaggedFrames(), 1);
+  EXPECT_EQ(r.flagged, 4);
 
   // Each problem was reported in a sentence naming the camera and frame.
   const auto said = [&](const std::string& a, const std::string& b) {

@@ -27,6 +27,9 @@ TEST(KeyerOptions, CheckNamesTheWrongField) {
       {"shadow.alpha_max", [](KeyerOptions& o) { o.shadow.alpha_max = 0.9; }},
       {"shadow.chroma_threshold", [](KeyerOptions& o) { o.shadow.chroma_threshold = -1; }},
       {"shadow.chroma_fraction", [](KeyerOptions& o) { o.shadow.chroma_fraction = 0.9; }},
+      {"shadow.hard_alpha_min", [](KeyerOptions& o) { o.shadow.hard_alpha_min = 0; }},
+      {"shadow.spill_radius", [](KeyerOptions& o) { o.shadow.spill_radius = 9; }},
+      {"shadow.floor_reach", [](KeyerOptions& o) { o.shadow.floor_reach = -1; }},
       {"cleanup.open_radius", [](KeyerOptions& o) { o.cleanup.open_radius = -1; }},
       {"cleanup.close_radius", [](KeyerOptions& o) { o.cleanup.close_radius = 99; }},
       {"cleanup.min_component_fraction", [](KeyerOptions& o) { o.cleanup.min_component_fraction = 2; }},
@@ -53,6 +56,9 @@ TEST(KeyerOptions, JsonRoundTripKeepsEveryField) {
   o.stat.min_clean_plates = 12;
   o.shadow.enabled = false;
   o.shadow.alpha_min = 0.2;
+  o.shadow.hard_alpha_min = 0.15;
+  o.shadow.spill_radius = 4;
+  o.shadow.floor_reach = 1.5;
   o.cleanup.close_radius = 2;
   o.cleanup.trimap_radius = 3;
   o.checks.max_foreground_fraction = 0.7;

@@ -40,7 +40,8 @@ Accuracy Measure(const Rig& rig, sim::Clothing clothing, const std::vector<sim::
     for (int k = 0; k < 20; ++k) plates.push_back(renderer.RenderCleanPlate(c, 700 + k));
     const AutoTuneResult t = AutoTune(cam.name, cam.width, cam.height, plates, {}, KeyerOptions());
     models[c] = KeyerModel::Build(cam.name, cam.width, cam.height,
-                                  ComputeCleanPlateStats(cam.name, cam.width, cam.height, plates), t.options);
+                                  ComputeCleanPlateStats(cam.name, cam.width, cam.height, plates), t.options,
+                                  HardShadowRegion(cam, rig.capture_volume, t.options.shadow.floor_reach));
   });
   Accuracy acc;
   acc.cam.resize(rig.CameraCount());
