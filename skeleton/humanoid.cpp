@@ -73,6 +73,46 @@ Eigen::Matrix3d FixedFrameForBone(const Eigen::Vector3d& bone, const Eigen::Vect
   return R;
 }
 
+KinematicModel HingeAxesAcrossTheBend(const KinematicModel& km, double min_bend_deg) {
+  std::vector<JointDefinition> joints(std::size_t(km.JointCount()));
+  for (int j = 0; j < km.JointCount(); ++j) {
+    joints[std::size_t(j)] = km.joint(j);
+    const int p = km.parent(j);
+    if (p < 0 || km.DofCount(j) != 1 || (km.axes(j)[0] != 'X' && km.axes(j)[0] != 'Y')) continue;
+    const Eigen::Matrix3d R = km.world_from_fixed_neutral(j).linear();
+    const Eigen::Vector3d z = R.col(2), u = km.world_from_fixed_neutral(p).linear().col(2);
+    Eigen::Vector3d across = u.cross(z);
+    if (across.norm() < std::sin(min_bend_deg * 3.14159265358979323846 / 180)) continue;
+    const int h = km.axes(j)[0] == 'X' ? 0 : 1;
+    across.normalize();
+    if (across.dot(R.col(h)) < 0) across = -across;
+    Eigen::Matrix3d F;
+    F.col(2) = z;
+    F.col(h) = across;
+    if (h == 1)
+      F.col(0) = across.cross(z);
+    else
+      F.col(1) = z.cross(across);
+    joints[std::size_t(j)].world_from_fixed = F;
+  }
+  return KinematicModel::Build(joints, "hinge axes across the bend");
+}
+
+HumanoidLandmarks LandmarksOf(const KinematicModel& m, const Eigen::Vector3d& forward, const Eigen::Vector3d& up) {
+  if (m.JointCount() != kHumanoidJointCount) throw InputError("humanoid landmarks: the model is not the 17-joint body.");
+  HumanoidLandmarks lm;
+  for (int i = 0; i < kHumanoidJointCount; ++i) lm.joint_centre[std::size_t(i)] = m.joint(i).origin;
+  auto end = [&](HumanoidJoint j) { return Eigen::Vector3d(m.world_from_fixed_neutral(int(j)) * m.BoneEndLocal(int(j))); };
+  lm.head_top = end(HumanoidJoint::kHead);
+  lm.left_hand_end = end(HumanoidJoint::kLeftHand);
+  lm.right_hand_end = end(HumanoidJoint::kRightHand);
+  lm.left_toe = end(HumanoidJoint::kLeftFoot);
+  lm.right_toe = end(HumanoidJoint::kRightFoot);
+  lm.forward = forward;
+  lm.up = up;
+  return lm;
+}
+
 KinematicModel BuildHumanoidModel(const HumanoidLandmarks& lm, const std::vector<HumanoidJointLayout>& layout) {
   if (int(layout.size()) != kHumanoidJointCount) throw InputError("humanoid layout: expected 17 joints.");
   if (!lm.forward.allFinite() || !lm.up.allFinite() || lm.forward.norm() < 1e-9 || lm.up.norm() < 1e-9 ||

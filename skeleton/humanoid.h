@@ -67,4 +67,16 @@ Eigen::Matrix3d FixedFrameForBone(const Eigen::Vector3d& bone, const Eigen::Vect
 KinematicModel BuildHumanoidModel(const HumanoidLandmarks& landmarks,
                                   const std::vector<HumanoidJointLayout>& layout = HumanoidLayout());
 
+// A scan held with bent elbows or knees shows each hinge's true axis: across the bend, square to
+// both bones. The layout's frames take a bone's X from the performer's forward, which for a forearm
+// bent forwards from an arm held out to the side leaves the axis 20-25 degrees off that (and a
+// straight arm out of the hinge's reach). Every one-axis hinge bent by more than `min_bend_deg` gets
+// its axis across the bend: the frame turned about its own bone; Z, the origin and the limits stay.
+KinematicModel HingeAxesAcrossTheBend(const KinematicModel& model, double min_bend_deg = 10.0);
+
+// The landmarks a standard-body model was built from (its neutral joint centres, the bone ends of
+// head, hands and feet), with the given viewing direction and up: edit them and build again to move
+// joints. Throws InputError when the model is not the 17-joint standard body.
+HumanoidLandmarks LandmarksOf(const KinematicModel& model, const Eigen::Vector3d& forward, const Eigen::Vector3d& up);
+
 }  // namespace hullcap

@@ -46,6 +46,7 @@ const char* ToString(ScanStatus status) {
     case ScanStatus::kArmTouchesTorso: return "arm_touches_torso";
     case ScanStatus::kLegsTogether: return "legs_together";
     case ScanStatus::kFeatureNotFound: return "feature_not_found";
+    case ScanStatus::kImplausibleTemplate: return "implausible_template";
   }
   return "?";
 }

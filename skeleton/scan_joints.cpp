@@ -2,6 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <cstdint>
+
 #include <algorithm>
 #include <cmath>
 
@@ -36,38 +38,23 @@ Slice SliceOf(const CanonicalVolume& vol, const FrontalView& view, int v, int u0
   return s;
 }
 
-struct Line {
-  V3 c = V3::Zero(), dir = V3::UnitZ();
-  V3 AtZ(double z) const { return c + dir * ((z - c.z()) / (std::abs(dir.z()) > 1e-6 ? dir.z() : 1e-6)); }
-};
-
-// Least-squares line through points; dir points from the first towards the last point.
-Line FitLine(const std::vector<V3>& p) {
-  Line line;
-  if (p.empty()) return line;
-  V3 c = V3::Zero();
-  for (const V3& x : p) c += x;
-  c /= double(p.size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const V3& x : p) C += (x - c) * (x - c).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
-  V3 d = eig.eigenvectors().col(2);
-  if (d.dot(p.back() - p.front()) < 0) d = -d;
-  line.c = c;
-  line.dir = d.normalized();
-  return line;
-}
 
 }  // namespace
 
 std::string ScanJointRatios::Check() const {
-  for (double r : {shoulder_below_top, head_joint_below_top, neck_below_top, spine_fraction, chest_fraction, upper_arm, hand,
-                   knee_fraction, ankle_height})
+  for (double r : {shoulder_below_top, head_joint_below_top, neck_below_top, spine_fraction, chest_fraction,
+                   upper_arm_fraction, forearm_fraction, hand_fraction, knee_fraction, ankle_height})
     if (!(r > 0 && r < 1)) return "every joint ratio must be a fraction in (0, 1).";
+  if (!(axis_band > 0 && axis_band <= 0.05)) return "axis_band must be in (0, 0.05] metres.";
+  if (!(axis_skip_root >= 0 && axis_skip_tip >= 0 && bend_exclude >= 0)) return "axis skips must not be negative.";
+  if (!(bend_min_deg >= 0 && bend_full_deg > bend_min_deg && bend_full_deg < 180))
+    return "0 <= bend_min_deg < bend_full_deg < 180 must hold.";
   if (!(spine_fraction < chest_fraction)) return "spine_fraction must be below chest_fraction.";
   if (!(head_joint_below_top < neck_below_top && neck_below_top < shoulder_below_top))
     return "head_joint_below_top < neck_below_top < shoulder_below_top must hold.";
   if (!std::isfinite(hip_above_crotch_base) || !(hip_above_crotch_width >= 0)) return "hip ratios must be finite, width >= 0.";
+  if (!(hip_half_separation > 0 && hip_half_separation < 1))
+    return "hip_half_separation must be a fraction in (0, 1) of the pelvis's half breadth.";
   return "";
 }
 
@@ -120,36 +107,117 @@ ScanJoints FindScanJoints(const CanonicalVolume& vol, const FrontalView& view, c
     out.joint[int(HumanoidJoint::kHead)] = V3(sl.l, sl.d - r.head_back * H, top_z - r.head_joint_below_top * H);
   }
 
-  // Arms.
+  // Arms, measured in 3D: the arm's voxels (below) have a geodesic centreline from the shoulder to
+  // the hand tip in whatever direction the forearm points. A bent elbow is where that centreline is
+  // best explained by two lines; a straight arm is split by the population's proportions of its own
+  // measured length.
   for (int side = 0; side < 2; ++side) {
-    LimbCentreline& arm = out.arm[side];
-    for (const RowRun& run : f.arm_rows[side]) {
-      const Slice sl = SliceOf(vol, view, run.v, run.u0, run.u1);
-      if (sl.count == 0) continue;
-      arm.points.push_back(V3(sl.l, sl.d, view.Z(run.v)));
-      arm.area.push_back(sl.count * s * s);
-    }
-    if (arm.points.size() < 6) return fail(std::string("The ") + (side == 0 ? "left" : "right") + " arm is too short.");
-    const double pit_z = view.Z(f.armpit[side].y());
-    std::vector<V3> upper;
-    for (const V3& p : arm.points)
-      if (p.z() <= pit_z - 0.01 * H && p.z() >= pit_z - 0.07 * H) upper.push_back(p);
-    if (upper.size() < 3) return fail("The upper arm could not be measured.");
-    const Line ul = FitLine(upper);
-    const V3 gh = ul.AtZ(top_z - r.shoulder_below_top * H);
-    // Elbow: on the centreline, upper_arm * H from the shoulder.
-    V3 elbow = arm.points.back();
-    for (std::size_t i = 1; i < arm.points.size(); ++i) {
-      const double a = (arm.points[i - 1] - gh).norm(), b = (arm.points[i] - gh).norm();
-      const double want = r.upper_arm * H;
-      if (a < want && b >= want) {
-        const double t = (want - a) / std::max(1e-9, b - a);
-        elbow = arm.points[i - 1] + t * (arm.points[i] - arm.points[i - 1]);
-        break;
+    const char* name = side == 0 ? "left" : "right";
+    // Every arm row of the frontal view has voxels (the view is their projection).
+    if (f.arm_rows[side].size() < 6) return fail(std::string("The ") + name + " arm is too short.");
+    const double sigma = side == 0 ? 1.0 : -1.0;
+    const double pit_u = f.armpit[side].x();
+    const int pit_v = int(std::lround(f.armpit[side].y() + 0.5));
+    // Columns of the frontal view that are not the arm: medial of the arm-torso gap below the
+    // armpit (and of its last row further down), medial of the armpit above it. The arm is every
+    // body voxel connected to the arm's runs below the armpit without entering those columns, so
+    // a forearm pointing forward (a separate run of its rows, or none) stays with the arm.
+    const int nx = vol.dims.x(), ny = vol.dims.y(), nz = vol.dims.z();
+    std::vector<int> medial_limit(std::size_t(view.rows()), 0);  // arm columns: sigma * (u - limit) > 0
+    {
+      const std::vector<RowRun>& gap = f.arm_gap[side];
+      double last = pit_u;
+      for (int v = 0; v < view.rows(); ++v) {
+        double limit = pit_u + sigma * 0.5;
+        if (v >= pit_v) {
+          for (const RowRun& g : gap)
+            if (g.v == v) last = side == 0 ? g.u1 : g.u0;
+          limit = last;
+        }
+        medial_limit[std::size_t(v)] = int(std::lround(limit));
       }
     }
-    const V3 tip(view.L(f.hand_tip[side].x()), arm.points.back().y(), view.Z(f.hand_tip[side].y()));
-    const V3 wrist = tip + r.hand * H * (elbow - tip).normalized();
+    auto arm_column = [&](int u, int v) {
+      return v >= 0 && v < view.rows() && sigma * (u - medial_limit[std::size_t(v)]) > 0;
+    };
+    std::vector<std::uint8_t> member(vol.occupied.size(), 0);
+    std::vector<Eigen::Vector3i> stack;
+    auto idx_of = [&](int i, int j, int k) { return std::size_t(i) + std::size_t(nx) * (j + std::size_t(ny) * k); };
+    const int seed_rows = std::max(2, int(std::lround(0.04 / s)));
+    for (const RowRun& run : f.arm_rows[side]) {
+      if (run.v > pit_v + seed_rows) continue;
+      const int k = nz - 1 - run.v;
+      if (k < 0 || k >= nz) continue;
+      for (int u = std::max(0, run.u0); u <= std::min(nx - 1, run.u1); ++u)
+        for (int j = 0; j < ny; ++j)
+          if (vol.occupied[idx_of(u, j, k)] && !member[idx_of(u, j, k)]) {
+            member[idx_of(u, j, k)] = 1;
+            stack.push_back({u, j, k});
+          }
+    }
+    while (!stack.empty()) {
+      const Eigen::Vector3i p = stack.back();
+      stack.pop_back();
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int i = p.x() + dx, j = p.y() + dy, k = p.z() + dz;
+            if (!vol.Inside(i, j, k) || !vol.occupied[idx_of(i, j, k)] || member[idx_of(i, j, k)]) continue;
+            if (!arm_column(i, nz - 1 - k)) continue;
+            member[idx_of(i, j, k)] = 1;
+            stack.push_back({i, j, k});
+          }
+    }
+    // Above the armpit the arm meets the shoulder: only there may the axis start.
+    for (int k = std::max(0, nz - pit_v); k < nz; ++k)  // rows v = nz - 1 - k above the armpit
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i)
+          if (member[idx_of(i, j, k)]) member[idx_of(i, j, k)] = 2;
+    ArmAxis& ax = out.arm_axis[side];
+    ax.axis = TraceLimbAxis(vol, member, r.axis_band);
+    // Short arms are left to the plausibility checks, which name the bones; only an arm that is not
+    // there at all stops here.
+    if (!ax.axis.ok || ax.axis.length < 0.12 * H)
+      return fail(std::string("The ") + name +
+                  " arm could not be traced from the shoulder to the hand in the hull. Check that the arm and "
+                  "hand are inside the capture volume and seen by the cameras, then scan again.");
+    const std::vector<V3>& c = ax.axis.centre;
+    int first = 0, last = int(c.size());
+    while (first < last && ax.axis.distance[first] < r.axis_skip_root) ++first;
+    while (last > first && ax.axis.distance[last - 1] > ax.axis.length - r.axis_skip_tip) --last;
+    ax.bend = FindLimbBend(c, first, last, 4, r.bend_exclude);
+    const AxisLine whole = FitAxisLine(c, first, last);
+    ax.bent_weight = !ax.bend.found ? 0.0
+                                    : std::clamp((ax.bend.angle_deg - r.bend_min_deg) / (r.bend_full_deg - r.bend_min_deg),
+                                                 0.0, 1.0);
+    const AxisLine& upper_line = ax.bent_weight > 0 ? ax.bend.proximal : whole;
+    // Shoulder centre: on the upper arm's axis, where it passes nearest (seen from the front) the
+    // point at the shoulder joints' height below the head top and half their separation from the
+    // midline. A hanging arm's axis fixes the lateral place and the height picks the point; a raised
+    // arm's axis fixes the height and the separation picks the point.
+    const double z_gh = top_z - r.shoulder_below_top * H;
+    const double l_gh = out.joint[int(HumanoidJoint::kNeck)].x() + sigma * r.shoulder_half_separation * H;
+    const Eigen::Vector2d dir2(upper_line.direction.x(), upper_line.direction.z());
+    const double t = dir2.squaredNorm() > 1e-9
+                         ? (Eigen::Vector2d(l_gh, z_gh) - Eigen::Vector2d(upper_line.point.x(), upper_line.point.z())).dot(dir2) /
+                               dir2.squaredNorm()
+                         : 0.0;
+    const V3 gh = upper_line.point + t * upper_line.direction;
+    const V3 tip = ax.axis.tip;
+    // Straight: the arm's own length split by the mean proportions (shoulder-elbow-wrist-hand tip).
+    const double chain = r.upper_arm_fraction + r.forearm_fraction + r.hand_fraction;
+    const V3 wrist_straight = gh + (tip - gh) * ((r.upper_arm_fraction + r.forearm_fraction) / chain);
+    const V3 elbow_straight = gh + (tip - gh) * (r.upper_arm_fraction / chain);
+    // Bent: the elbow where the two lines meet; the wrist on the distal line, the hand's share of
+    // the elbow-to-tip length back from the tip.
+    V3 elbow = elbow_straight, wrist = wrist_straight;
+    if (ax.bent_weight > 0) {
+      const V3 elbow_bent = ax.bend.joint;
+      const V3 wrist_bent =
+          tip + (elbow_bent - tip) * (r.hand_fraction / (r.forearm_fraction + r.hand_fraction));
+      elbow = elbow_straight + ax.bent_weight * (elbow_bent - elbow_straight);
+      wrist = wrist_straight + ax.bent_weight * (wrist_bent - wrist_straight);
+    }
     const V3 hand_end = wrist + r.hand_length * H * (tip - wrist).normalized();
     const int base = side == 0 ? int(HumanoidJoint::kLeftArm) : int(HumanoidJoint::kRightArm);
     out.joint[base] = gh;
@@ -166,6 +234,7 @@ ScanJoints FindScanJoints(const CanonicalVolume& vol, const FrontalView& view, c
     while (view.Body(u0 - 1, v)) --u0;
     while (view.Body(u1 + 1, v)) ++u1;
     out.pelvis_half_width = 0.5 * (u1 - u0 + 1) * s;
+    out.pelvis_centre_l = view.L(0.5 * (u0 + u1));
   }
   const double crotch_z = view.Z(f.crotch.y());
   const double hip_z = crotch_z + r.hip_above_crotch_base * H + r.hip_above_crotch_width * out.pelvis_half_width;
@@ -185,8 +254,12 @@ ScanJoints FindScanJoints(const CanonicalVolume& vol, const FrontalView& view, c
       if (p.z() >= floor_z + 0.05 * H && p.z() <= floor_z + 0.11 * H) shin.push_back(p);
     }
     if (thigh.size() < 3 || shin.size() < 3) return fail("The legs could not be measured.");
-    const V3 hip = FitLine(thigh).AtZ(hip_z);
-    const V3 ankle = FitLine(shin).AtZ(floor_z + r.ankle_height * H);
+    // The hip joint centre lies on the thigh's line in depth and height, but medial of the thigh's
+    // flesh (the femoral neck angles the shaft outward): across, it is placed from the pelvis's
+    // breadth.
+    V3 hip = FitAxisLine(thigh, 0, int(thigh.size())).AtZ(hip_z);
+    hip.x() = out.pelvis_centre_l + (side == 0 ? 1.0 : -1.0) * r.hip_half_separation * out.pelvis_half_width;
+    const V3 ankle = FitAxisLine(shin, 0, int(shin.size())).AtZ(floor_z + r.ankle_height * H);
     V3 knee = hip + r.knee_fraction * (ankle - hip);
     {
       // Refinement: the leg narrows above the knee (the thigh tapers) and below it (before the

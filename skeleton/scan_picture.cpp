@@ -91,7 +91,9 @@ cv::Mat DrawScanPicture(const TemplateBuildResult& r, int scale) {
     for (int i = 0; i < kHumanoidJointCount; ++i) cv::circle(img, from_canonical(r.joints.joint[i]), 2 * scale, {40, 40, 255}, cv::FILLED);
   }
   // Caption.
-  const std::string caption = r.ok() ? "scan ok" : std::string("scan failed: ") + ToString(r.status);
+  const std::string caption = r.doubtful() ? "scan accepted with warnings"
+                              : r.ok()     ? "scan ok"
+                                           : std::string("scan failed: ") + ToString(r.status);
   cv::putText(img, caption, {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, r.ok() ? cv::Scalar(120, 255, 120) : cv::Scalar(80, 80, 255), 1);
   cv::putText(img, "(performer's right on the left)", {6, img.rows - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {200, 200, 200}, 1);
   return img;

@@ -7,6 +7,16 @@
 
 namespace hullcap {
 
+namespace {
+
+double SegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+  return (p - (a + t * ab)).norm();
+}
+
+}  // namespace
+
 std::vector<int> SegmentScanPoints(const std::vector<Eigen::Vector3f>& points, const CanonicalVolume& vol,
                                    const FrontalView& view, const SilhouetteFeatures& f, const ScanJoints& sj,
                                    const ScanSegmentationOptions& o) {
@@ -52,10 +62,17 @@ std::vector<int> SegmentScanPoints(const std::vector<Eigen::Vector3f>& points, c
         in_arm = sigma * (c.x() - pit_l) > 0 && above(c, a.root, a.mid);
       }
       if (!in_arm) continue;
-      int j = int(J::kChest);
-      if (above(c, a.root, a.mid)) j = a.base;
-      if (above(c, a.mid, a.end)) j = a.base + 1;
-      if (above(c, a.end, a.tip)) j = a.base + 2;
+      if (!above(c, a.root, a.mid)) {
+        label[n] = int(J::kChest);
+        return;
+      }
+      // Beyond the shoulder: the nearest bone of the arm. Planes normal to the distal bone would
+      // cut a bent elbow wrongly (the upper arm's front would fall beyond the forearm's plane).
+      const double du = SegmentDistance(c, a.root, a.mid), df = SegmentDistance(c, a.mid, a.end),
+                   dh = SegmentDistance(c, a.end, a.tip);
+      int j = a.base;
+      if (df < du) j = a.base + 1;
+      if (dh < std::min(du, df) && above(c, a.end, a.tip)) j = a.base + 2;
       label[n] = j;
       return;
     }

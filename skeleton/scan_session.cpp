@@ -110,24 +110,42 @@ std::string ScanSessionOptions::ToJson() const {
                    {"min_defect_depth", b.features.min_defect_depth}};
   const ScanJointRatios& r = b.ratios;
   j["ratios"] = {{"shoulder_below_top", r.shoulder_below_top},
+                 {"shoulder_half_separation", r.shoulder_half_separation},
                  {"head_joint_below_top", r.head_joint_below_top},
                  {"neck_below_top", r.neck_below_top},
                  {"spine_fraction", r.spine_fraction},
                  {"chest_fraction", r.chest_fraction},
-                 {"upper_arm", r.upper_arm},
-                 {"hand", r.hand},
+                 {"upper_arm_fraction", r.upper_arm_fraction},
+                 {"forearm_fraction", r.forearm_fraction},
+                 {"hand_fraction", r.hand_fraction},
                  {"hand_length", r.hand_length},
                  {"hip_above_crotch_base", r.hip_above_crotch_base},
                  {"hip_above_crotch_width", r.hip_above_crotch_width},
+                 {"hip_half_separation", r.hip_half_separation},
                  {"knee_fraction", r.knee_fraction},
                  {"knee_search", r.knee_search},
                  {"ankle_height", r.ankle_height},
                  {"spine_back", r.spine_back},
                  {"chest_back", r.chest_back},
                  {"neck_back", r.neck_back},
-                 {"head_back", r.head_back}};
+                 {"head_back", r.head_back},
+                 {"axis_band", r.axis_band},
+                 {"axis_skip_root", r.axis_skip_root},
+                 {"axis_skip_tip", r.axis_skip_tip},
+                 {"bend_min_deg", r.bend_min_deg},
+                 {"bend_full_deg", r.bend_full_deg},
+                 {"bend_exclude", r.bend_exclude}};
   j["segmentation"] = {{"arm_run_margin_px", b.segmentation.arm_run_margin_px},
                        {"neck_margin", b.segmentation.neck_margin}};
+  const TemplatePlausibilityOptions& pl = b.plausibility;
+  j["plausibility"] = {{"upper_arm", {pl.upper_arm_min, pl.upper_arm_max}},
+                       {"forearm", {pl.forearm_min, pl.forearm_max}},
+                       {"thigh", {pl.thigh_min, pl.thigh_max}},
+                       {"shin", {pl.shin_min, pl.shin_max}},
+                       {"max_side_difference", pl.max_side_difference},
+                       {"refuse_side_difference", pl.refuse_side_difference},
+                       {"refuse_outside", pl.refuse_outside},
+                       {"max_unexplained", pl.max_unexplained}};
   return j.dump(1) + "\n";
 }
 
@@ -138,6 +156,10 @@ std::string ScanFeaturesToJson(const TemplateBuildResult& r, int frame) {
   j["status"] = ToString(r.status);
   j["reason"] = r.reason;
   j["warnings"] = r.warnings;
+  nlohmann::json plausibility = nlohmann::json::array();
+  for (const PlausibilityFinding& f : r.plausibility.findings)
+    plausibility.push_back({{"check", f.check}, {"message", f.message}, {"refused", f.refused}});
+  j["plausibility"] = plausibility;
   j["height"] = r.height;
   j["surface_points"] = r.surface_points;
   j["kept_points"] = r.kept_points;
@@ -178,6 +200,14 @@ std::string ScanFeaturesToJson(const TemplateBuildResult& r, int frame) {
       joints[HumanoidJointName(HumanoidJoint(i))] = {{"centre", Vec(c.ToWorld(r.joints.joint[i]))}};
   }
   j["joints"] = joints;  // world metres
+  nlohmann::json arms = nlohmann::json::array();
+  for (const ArmAxis& a : r.joints.arm_axis)
+    arms.push_back({{"length", a.axis.length},
+                    {"bands", a.axis.centre.size()},
+                    {"bend_deg", a.bend.angle_deg},
+                    {"bent_weight", a.bent_weight},
+                    {"tip", Vec(r.volume.ToWorld(a.axis.tip))}});
+  j["arm_axes"] = arms;  // [left, right]: the arms' 3D axes (skeleton/limb_axis.h)
   return j.dump(1) + "\n";
 }
 

@@ -15,10 +15,11 @@ enum class ScanStatus {
   kArmTouchesTorso,   // an arm is not held away from the torso in the frontal view
   kLegsTogether,      // no gap between the legs from the floor up to the crotch
   kFeatureNotFound,   // another silhouette feature (head, neck, hands, feet) could not be found
+  kImplausibleTemplate,  // the template built would not be a plausible body (template_plausibility.h)
 };
 
 // "ok", "empty_hull", "two_people", "touches_boundary", "implausible_body", "not_facing",
-// "arm_touches_torso", "legs_together", "feature_not_found".
+// "arm_touches_torso", "legs_together", "feature_not_found", "implausible_template".
 const char* ToString(ScanStatus status);
 
 }  // namespace hullcap

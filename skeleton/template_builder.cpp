@@ -29,6 +29,7 @@ std::string TemplateBuilderOptions::Check() const {
   fo.pixel = 0.005;
   if (std::string p = fo.Check(); !p.empty()) return "features: " + p;
   if (std::string p = ratios.Check(); !p.empty()) return "ratios: " + p;
+  if (std::string p = plausibility.Check(); !p.empty()) return p;
   if (!(segmentation.arm_run_margin_px >= 0) || !(segmentation.neck_margin >= 0))
     return "segmentation: margins must not be negative.";
   if (!(max_voxel_size > 0)) return "max_voxel_size must be positive.";
@@ -44,6 +45,9 @@ std::string TemplateBuildResult::Summary() const {
   }
   const KinematicModel& m = body_template.model;
   s.precision(3);
+  if (doubtful())
+    s << "template accepted with " << plausibility.findings.size()
+      << " plausibility warning(s): look at the scan picture before tracking with it\n  ";
   s << "template: height " << height << " m, facing (" << body.forward.x() << ", " << body.forward.y() << ", "
     << body.forward.z() << "), " << m.JointCount() << " joints, " << body_template.surface.size() << " surface points";
   s.precision(0);
@@ -95,7 +99,8 @@ TemplateBuildResult BuildTemplateFromScan(const OccupancyGrid& hull, const std::
 
   BodyTemplate& bt = res.body_template;
   try {
-    bt.model = BuildHumanoidModel(res.joints.world);
+    // A bent elbow or knee shows its hinge's axis: across the bend.
+    bt.model = HingeAxesAcrossTheBend(BuildHumanoidModel(res.joints.world));
   } catch (const InputError& e) {
     return finish(ScanStatus::kFeatureNotFound, std::string("The skeleton could not be built: ") + e.what());
   }
@@ -131,6 +136,10 @@ TemplateBuildResult BuildTemplateFromScan(const OccupancyGrid& hull, const std::
   bt.provenance.created = UtcNow();
   if (const std::string p = bt.Check(); !p.empty())
     return finish(ScanStatus::kFeatureNotFound, "The segmented template is incomplete: " + p);
+  res.plausibility = CheckTemplatePlausibility(bt, res.height, res.body.body, options.plausibility);
+  if (res.plausibility.refused()) return finish(ScanStatus::kImplausibleTemplate, res.plausibility.RefusalReason());
+  for (const PlausibilityFinding& f : res.plausibility.findings)
+    res.warnings.push_back("plausibility (" + f.check + "): " + f.message);
   return finish(ScanStatus::kOk, "");
 }
 

@@ -18,6 +18,7 @@
 #include "skeleton/scan_status.h"
 #include "skeleton/scan_view.h"
 #include "skeleton/silhouette_features.h"
+#include "skeleton/template_plausibility.h"
 
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@ struct TemplateBuilderOptions {
   SilhouetteFeatureOptions features;  // `pixel` is set from the hull's voxel size
   ScanJointRatios ratios;
   ScanSegmentationOptions segmentation;
+  TemplatePlausibilityOptions plausibility;
   double max_voxel_size = 0.02;       // metres: coarser hulls cannot show the features
   std::string Check() const;          // empty when valid, else a sentence naming the field
 };
@@ -44,6 +46,7 @@ struct TemplateBuildResult {
   SilhouetteFeatures features;
   ScanJoints joints;
   BodyTemplate body_template;         // valid (Check() empty) when ok()
+  TemplatePlausibility plausibility;  // findings; a refused one makes the status kImplausibleTemplate
 
   double height = 0;                  // standing height, metres
   int surface_points = 0;             // surface points given
@@ -51,6 +54,8 @@ struct TemplateBuildResult {
   double ms = 0;                      // wall-clock time of the build, milliseconds
 
   bool ok() const { return status == ScanStatus::kOk; }
+  // Accepted, but with plausibility warnings the operator should look at.
+  bool doubtful() const { return ok() && !plausibility.findings.empty(); }
   // A few lines: status or reason, height, facing, joints, bone lengths, points per segment.
   std::string Summary() const;
 };

@@ -130,5 +130,18 @@ TEST(Humanoid, RejectsDegenerateLandmarks) {
   }
 }
 
+// A model's landmarks build the same model again (the way joints are moved: edit, build).
+TEST(HumanoidModel, LandmarksOfRebuildTheModel) {
+  const HumanoidLandmarks lm = MakeSyntheticBody().landmarks;
+  const KinematicModel m = BuildHumanoidModel(lm);
+  const KinematicModel again = BuildHumanoidModel(LandmarksOf(m, lm.forward, lm.up));
+  for (int j = 0; j < kHumanoidJointCount; ++j) {
+    EXPECT_LT((again.joint(j).origin - m.joint(j).origin).norm(), 1e-12) << m.name(j);
+    EXPECT_NEAR(again.bone_length(j), m.bone_length(j), 1e-12) << m.name(j);
+    EXPECT_LT((again.world_from_fixed_neutral(j).linear() - m.world_from_fixed_neutral(j).linear()).norm(), 1e-12);
+  }
+  EXPECT_THROW(LandmarksOf(KinematicModel(), lm.forward, lm.up), InputError);
+}
+
 }  // namespace
 }  // namespace hullcap
