@@ -26,6 +26,7 @@ add_subdirectory(capture)
 add_subdirectory(carve)
 add_subdirectory(skeleton)
 add_subdirectory(icp)
+add_subdirectory(icp/functional)
 add_subdirectory(studio_app)
 
 if(HULLCAP_BUILD_TESTS)

@@ -80,6 +80,33 @@ PointTree TreeOf(const std::vector<Eigen::Vector3f>& points, const std::vector<i
 
 }  // namespace
 
+double StraightHingeAngle(const KinematicModel& model, int j) {
+  if (model.parent(j) < 0 || model.DofCount(j) != 1) return 0.0;
+  const char axis = model.axes(j)[0];
+  if (axis != 'X' && axis != 'Y') return 0.0;
+  const Eigen::Vector3d a = axis == 'X' ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  // The parent's bone (its fixed Z, which is its moving Z in the neutral pose) in j's fixed frame.
+  const Eigen::Vector3d d = model.parent_from_fixed(j).linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  return std::atan2(a.dot(z.cross(d)), z.dot(d));
+}
+
+KinematicModel WithHingeLimitsFromStraight(const KinematicModel& model) {
+  std::vector<JointDefinition> joints(model.JointCount());
+  for (int j = 0; j < model.JointCount(); ++j) {
+    JointDefinition& d = joints[j];
+    d = model.joint(j);
+    d.origin = model.world_from_fixed_neutral(j).translation();
+    d.world_from_fixed = model.world_from_fixed_neutral(j).linear();
+    const double straight = StraightHingeAngle(model, j);
+    if (straight != 0.0) {
+      d.limits[0].min += straight;
+      d.limits[0].max += straight;
+    }
+  }
+  return KinematicModel::Build(std::move(joints), "template with hinge limits from the straight limb");
+}
+
 IcpModel IcpModel::Prepare(const BodyTemplate& body, const IcpModelOptions& options) {
   const std::string opt = options.Check();
   if (!opt.empty()) throw InputError("ICP model options: " + opt);
@@ -87,7 +114,7 @@ IcpModel IcpModel::Prepare(const BodyTemplate& body, const IcpModelOptions& opti
   if (!problem.empty()) throw InputError("body template: " + problem);
   IcpModel m;
   m.options_ = options;
-  m.kinematics_ = body.model;
+  m.kinematics_ = options.hinge_limits_from_straight ? WithHingeLimitsFromStraight(body.model) : body.model;
   m.up_ = body.up.normalized();
   const int n = body.model.JointCount();
   m.segments_.resize(n);

@@ -21,8 +21,21 @@ struct IcpModelOptions {
   // surface is the same plane, so a sparser set answers as well, sooner. >= 0, below 1.
   double pairing_spacing = 0.007;
   int min_samples = 40;          // per segment: at least this many samples (or all points), >= 1
+  // A template's hinge limits (elbow, knee: one axis) count from the limb held straight, as the
+  // humanoid layout gives them (elbow -10 .. 160 degrees of flexion). A template built from a scan
+  // with the elbows or knees bent has its neutral pose, angle 0, at that bend; with this on, each
+  // hinge's limits are moved by the bend measured in the template (the hinge angle that lines the
+  // bone up with its parent's), so a straight arm stays reachable however the scan was held.
+  bool hinge_limits_from_straight = true;
   std::string Check() const;     // empty when valid, else a sentence naming the field
 };
+
+// The hinge angle (radians) at which joint j's bone continues its parent's bone, projected on the
+// plane of its one axis; 0 when the neutral pose holds the limb straight. 0 for a joint that is
+// not a hinge about X or Y or has no parent.
+double StraightHingeAngle(const KinematicModel& model, int j);
+// The model with every hinge's limits moved by StraightHingeAngle (IcpModelOptions::hinge_limits_from_straight).
+KinematicModel WithHingeLimitsFromStraight(const KinematicModel& model);
 
 struct SegmentSurface {
   std::vector<Eigen::Vector3f> points;   // the segment's template points in its fixed frame, metres

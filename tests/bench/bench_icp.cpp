@@ -5,10 +5,17 @@
 //
 // BM_FitFrame: one frame at a time on one thread (latency). BM_FitFramesParallel/2: frames spread over
 // 2 threads, as `hullcap track` runs them; ms_per_frame is wall time / frames (throughput).
+// BM_FitSession/<session>: the same over every frame of a carved session on disk with a template
+// file, one benchmark per session, when HULLCAP_BENCH_TEMPLATE names the template and
+// HULLCAP_BENCH_SESSIONS the sessions (separated by ':'); poor_frames counts the frames flagged,
+// each of which pays for its recovery (scripts/measure-tracking-corpus.sh makes such sessions).
 #include "carve/carve_frameset.h"
 #include "icp/hierarchical_icp.h"
 #include "icp/icp_model.h"
 #include "icp/pcl_baseline.h"
+#include "icp/track_session.h"
+#include "rigs/session.h"
+#include "skeleton/template_io.h"
 #include "rigs/ring_rig.h"
 #include "sim/studio_renderer.h"
 #include "tests/bench/icp_bench_support.h"
@@ -18,7 +25,10 @@
 #include <tbb/parallel_for.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
+#include <sstream>
 
 using namespace hullcap;
 
@@ -142,6 +152,65 @@ void BM_PrepareModel(benchmark::State& state) {
 }
 BENCHMARK(BM_PrepareModel)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+struct SessionFrames {
+  std::vector<std::vector<Eigen::Vector3f>> points, normals;
+};
+
+void BM_FitSession(benchmark::State& state, const IcpModel* model, const SessionFrames* f) {
+  const FrameFitOptions o;
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+  const int frames = int(f->points.size());
+  double seconds = 0;
+  int poor = 0;
+  for (auto _ : state) {
+    std::vector<int> flagged(frames, 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    tbb::parallel_for(0, frames, [&](int i) {
+      const FrameFit fit = FitFrame(*model, f->points[i], f->normals[i], o);
+      flagged[i] = fit.status != FitStatus::kOk;
+    });
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    poor = 0;
+    for (int x : flagged) poor += x;
+  }
+  state.counters["ms_per_frame"] = 1000 * seconds / (double(state.iterations()) * std::max(1, frames));
+  state.counters["frames"] = frames;
+  state.counters["poor_frames"] = poor;
+}
+
+// Sessions on disk from the environment (see the top of the file); nothing when unset.
+void RegisterSessions() {
+  const char* tpl = std::getenv("HULLCAP_BENCH_TEMPLATE");
+  const char* list = std::getenv("HULLCAP_BENCH_SESSIONS");
+  if (!tpl || !list) return;
+  static const IcpModel model = IcpModel::Prepare(LoadTemplate(tpl));
+  std::stringstream ss(list);
+  std::string dir;
+  while (std::getline(ss, dir, ':')) {
+    if (dir.empty()) continue;
+    auto* f = new SessionFrames;  // lives as long as the benchmarks
+    const Session session = Session::Open(dir);
+    for (int i = session.first_frame(); i < session.end_frame(); ++i) {
+      std::vector<Eigen::Vector3f> p, n;
+      std::string file, why;
+      if (!LoadHullSurface((std::filesystem::path(dir) / "hulls").string(), i, &p, &n, &file, &why)) continue;
+      f->points.push_back(std::move(p));
+      f->normals.push_back(std::move(n));
+    }
+    benchmark::RegisterBenchmark(("BM_FitSession/" + std::filesystem::path(dir).filename().string()).c_str(),
+                                 BM_FitSession, &model, f)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
+  }
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  RegisterSessions();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -3,11 +3,13 @@
 // ICP with PCL. Not a unit test (minutes of work); docs/icp.md lists the figures and the commands.
 //
 //   icp_accuracy --scan <scan session> [--scan-frame F] [--template T] [--paper] [--track] [--pcl]
-//                [--per-frame] [--skip-gt] [--from-truth] [--frames A-B] [--set NAME=VALUE ...] <sessions...>
+//                [--hinge-axes-across-bend] [--joints] [--per-frame] [--skip-gt] [--from-truth] [--frames A-B] [--set NAME=VALUE ...]
+//                <sessions...>
 //
 // --scan builds the ground-truth template (true joint centres of the scan pose, the scan's carved
 // hull surface labelled by the skin's true vertex labels); --template also tracks with a template
-// file (e.g. from hullcap scan); --paper adds the hierarchy without the articulated refinement;
+// file (e.g. from hullcap scan); --hinge-axes-across-bend gives that template's bent elbows and knees
+// their axis across the bend (the template's share of a forearm's error); --joints adds a row per joint centre; --paper adds the hierarchy without the articulated refinement;
 // --track adds tracking mode (each frame from the previous one's pose); --per-frame lists every frame
 // that is not ok or has a segment off by more than 10 degrees (its root and pelvis errors, the
 // segments off, the reason); --skip-gt runs the --template template only; --from-truth also starts
@@ -72,6 +74,7 @@ struct Run {
   int ok = 0, poor = 0, failed = 0;
 };
 
+bool g_joints = false;     // --joints: one row per joint centre in the tables
 bool g_per_frame = false;  // --per-frame: one line per frame that is not ok or is off by > 10 degrees
 
 // Per-frame figures against the truth: status, figures, root error and the segments off by > 10 degrees.
@@ -198,6 +201,12 @@ void PrintTable(const std::string& motion, const std::vector<Run>& runs) {
     for (const Run& r : runs) std::printf(" %.2f |", r.acc.segments[s].direction_rmse_deg);
     std::printf("\n");
   }
+  if (g_joints)
+    for (std::size_t j = 0; j < runs[0].acc.joints.size(); ++j) {
+      std::printf("| %s (joint centre, mean cm) |", runs[0].acc.joints[j].name.c_str());
+      for (const Run& r : runs) std::printf(" %.2f |", j < r.acc.joints.size() ? r.acc.joints[j].mean_cm : -1.0);
+      std::printf("\n");
+    }
   std::printf("| joint centres (mean, cm) |");
   for (const Run& r : runs) std::printf(" %.2f |", r.acc.joint_centre_mean_cm);
   std::printf("\n| frames ok / poor / failed |");
@@ -218,13 +227,44 @@ void PrintTable(const std::string& motion, const std::vector<Run>& runs) {
   std::printf("\n");
 }
 
+// One row of the summary over sessions: the target segments (left and right the worse of the two),
+// the joint centres, the frames' status and the time.
+struct SummaryRow {
+  std::string session, method;
+  Run run;
+};
+
+double Rmse(const TrackingAccuracy& a, const std::string& label) {
+  for (const SegmentAccuracy& s : a.segments)
+    if (s.label == label) return s.direction_rmse_deg;
+  return -1;
+}
+
+void PrintSummary(const std::vector<SummaryRow>& rows) {
+  std::printf("\n### summary over sessions (direction RMSE, deg: left/right the worse; joint centres mean cm)\n\n");
+  std::printf("| session | method | torso | upper arms | forearms | thighs | shins | worst | joints (cm) | ok / poor / failed | ms per frame |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const SummaryRow& r : rows) {
+    const TrackingAccuracy& a = r.run.acc;
+    const double torso = Rmse(a, "torso");
+    const double arm = std::max(Rmse(a, "left upper arm"), Rmse(a, "right upper arm"));
+    const double fore = std::max(Rmse(a, "left forearm"), Rmse(a, "right forearm"));
+    const double thigh = std::max(Rmse(a, "left thigh"), Rmse(a, "right thigh"));
+    const double shin = std::max(Rmse(a, "left shin"), Rmse(a, "right shin"));
+    const double worst = std::max({torso, arm, fore, thigh, shin});
+    std::printf("| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d / %d / %d | %.1f |\n", r.session.c_str(),
+                r.method.c_str(), torso, arm, fore, thigh, shin, worst, a.joint_centre_mean_cm, r.run.ok, r.run.poor,
+                r.run.failed, r.run.ms_per_frame);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Tracking accuracy of the hierarchical ICP on simulated sessions"};
   std::string scan, template_path;
   int scan_frame = 1, threads = 2;
-  bool paper = false, pcl = false, track = false, skip_gt = false, oracle = false;
+  bool paper = false, pcl = false, track = false, skip_gt = false, oracle = false, hinge_across = false;
   std::vector<std::string> sessions, sets;
   std::string frames;
   app.add_option("--frames", frames, "Only frames A-B (or one frame A)");
@@ -237,6 +277,9 @@ int main(int argc, char** argv) {
   app.add_flag("--paper", paper, "Also the hierarchy alone (no articulated refinement)");
   app.add_flag("--pcl", pcl, "Also the PCL per-segment rigid ICP baseline");
   app.add_flag("--track", track, "Also tracking mode (each frame from the previous frame's pose; one thread)");
+  app.add_flag("--hinge-axes-across-bend", hinge_across,
+               "The --template's elbows and knees get their hinge axis across the scan's bend (as the ground truth's)");
+  app.add_flag("--joints", g_joints, "One row per joint centre in the tables");
   app.add_flag("--per-frame", g_per_frame, "Print the frames that are not ok or are off by more than 10 degrees");
   app.add_flag("--from-truth", oracle,
                "Also every frame started from its true pose (a search that missed, or a score that misled?)");
@@ -294,8 +337,11 @@ int main(int argc, char** argv) {
     // Ground-truth template from the scan session.
     const sim::Performer performer(bench::PerformerFromTruth((fs::path(scan) / "ground_truth" / "truth.json").string()));
     const nlohmann::json truth_json = nlohmann::json::parse(ReadFile((fs::path(scan) / "ground_truth" / "truth.json").string()));
-    const sim::SimPose scan_pose = sim::MotionPose(sim::ParseMotion(truth_json.at("motion").get<std::string>()), performer,
-                                                   scan_frame, truth_json.at("fps").get<double>());
+    const sim::Motion scan_motion = sim::ParseMotion(truth_json.at("motion").get<std::string>());
+    const sim::SimPose scan_pose =
+        scan_motion == sim::Motion::kScanPose
+            ? sim::ScanPoseWith(performer, bench::ScanPoseFromTruth((fs::path(scan) / "ground_truth" / "truth.json").string()))
+            : sim::MotionPose(scan_motion, performer, scan_frame, truth_json.at("fps").get<double>());
     std::vector<Eigen::Vector3f> sp, sn;
     std::string file, why;
     if (!LoadHullSurface((fs::path(scan) / "hulls").string(), scan_frame, &sp, &sn, &file, &why))
@@ -305,9 +351,14 @@ int main(int argc, char** argv) {
     std::printf("ground-truth template from %s (%d surface points of the %s)\n", scan.c_str(), gt.surface.size(),
                 file.c_str());
     std::unique_ptr<IcpModel> built;
-    if (!template_path.empty()) built = std::make_unique<IcpModel>(IcpModel::Prepare(LoadTemplate(template_path)));
+    if (!template_path.empty()) {
+      BodyTemplate body = LoadTemplate(template_path);
+      if (hinge_across) body.model = bench::HingeAxesAcrossTheBend(body.model);
+      built = std::make_unique<IcpModel>(IcpModel::Prepare(body));
+    }
 
     std::map<std::string, std::vector<double>> required;  // segment label -> per-motion RMSE (GT template)
+    std::vector<SummaryRow> summary;
     for (const std::string& session : sessions) {
       const Frames f = LoadFrames(session);
       const TruthJoints truth = LoadTruthJoints((fs::path(session) / "ground_truth" / "joints.csv").string());
@@ -359,6 +410,7 @@ int main(int argc, char** argv) {
       const std::string motion = fs::path(session).filename().string();
       PrintTable(motion + " (" + std::to_string(f.index.size()) + " frames)", runs);
       for (const SegmentAccuracy& s : runs[0].acc.segments) required[s.label].push_back(s.direction_rmse_deg);
+      for (const Run& r : runs) summary.push_back({motion, r.method, r});
       std::fflush(stdout);
     }
     std::printf("\n### summary: direction RMSE per motion, hierarchical ICP with the ground-truth template\n\n");
@@ -367,6 +419,7 @@ int main(int argc, char** argv) {
       for (double v : kv.second) std::printf(" %6.2f", v);
       std::printf("\n");
     }
+    PrintSummary(summary);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "icp_accuracy: %s\n", e.what());
     return 1;

@@ -1,5 +1,6 @@
 // Shared by bench_icp and icp_accuracy: a body template built from the simulator's ground truth (the
-// true joint centres of the scan pose and a hull surface segmented by the skin's true vertex labels),
+// true joint centres of the scan pose, the hinges' axes across their bend, and a hull surface
+// segmented by the skin's true vertex labels),
 // standing in for the template builder where a figure must not depend on it; and the template's
 // pose nearest a frame's true joint centres.
 #pragma once
@@ -53,8 +54,41 @@ inline sim::PerformerOptions PerformerFromTruth(const std::string& truth_json) {
   o.seed = p.at("seed").get<std::uint32_t>();
   o.clothing = sim::ParseClothing(p.at("clothing").get<std::string>());
   if (p.contains("mesh_cell")) o.mesh_cell = p.at("mesh_cell").get<double>();
+  if (p.contains("proportions")) {  // a corpus performer: surveyed proportions
+    const nlohmann::json& r = p.at("proportions");
+    sim::BodyProportions& b = o.proportions;
+    const std::map<std::string, double*> field = {
+        {"upper_arm", &b.upper_arm}, {"forearm", &b.forearm},     {"hand", &b.hand},
+        {"thigh", &b.thigh},         {"shank", &b.shank},         {"foot", &b.foot},
+        {"trunk", &b.trunk},         {"neck", &b.neck},           {"head", &b.head},
+        {"shoulder_width", &b.shoulder_width}, {"hip_width", &b.hip_width}, {"trunk_depth", &b.trunk_depth},
+        {"limb_girth", &b.limb_girth}, {"torso_girth", &b.torso_girth}};
+    for (const auto& [name, value] : field)
+      if (r.contains(name)) *value = r.at(name).get<double>();
+  }
   return o;
 }
+
+// The scan pose of a simulated scan session as its truth.json records it (the default pose when
+// it records none).
+inline sim::ScanPoseOptions ScanPoseFromTruth(const std::string& truth_json) {
+  const nlohmann::json t = nlohmann::json::parse(ReadFile(truth_json));
+  sim::ScanPoseOptions o;
+  if (!t.contains("scan_pose")) return o;
+  const nlohmann::json& p = t.at("scan_pose");
+  const std::map<std::string, double*> field = {
+      {"arm_abduction_deg", &o.arm_abduction_deg}, {"arm_flexion_deg", &o.arm_flexion_deg},
+      {"arm_rotation_deg", &o.arm_rotation_deg},   {"elbow_flexion_deg", &o.elbow_flexion_deg},
+      {"hip_abduction_deg", &o.hip_abduction_deg}, {"knee_flexion_deg", &o.knee_flexion_deg},
+      {"lean_deg", &o.lean_deg},                   {"side_lean_deg", &o.side_lean_deg},
+      {"turn_deg", &o.turn_deg},                   {"asymmetry", &o.asymmetry}};
+  for (const auto& [name, value] : field)
+    if (p.contains(name)) *value = p.at(name).get<double>();
+  return o;
+}
+
+// Hinge axes across a bent scan's bend: the template builder's own (skeleton/humanoid.h).
+using ::hullcap::HingeAxesAcrossTheBend;
 
 // Ground-truth template: skeleton from the true joint centres of `pose` (standard humanoid layout,
 // frames and limits), surface = the given hull points, each labelled by the segment of its nearest
@@ -75,7 +109,7 @@ inline BodyTemplate GroundTruthTemplate(const sim::Performer& performer, const s
   const Eigen::Vector3d left = truth.joint_position[int(S::kLeftUpLeg)] - truth.joint_position[int(S::kRightUpLeg)];
   lm.forward = left.cross(lm.up).normalized();
   BodyTemplate body;
-  body.model = BuildHumanoidModel(lm);
+  body.model = HingeAxesAcrossTheBend(BuildHumanoidModel(lm));
   body.forward = lm.forward;
   body.up = lm.up;
   const sim::TriangleMesh mesh = performer.PosedMesh(pose);

@@ -221,5 +221,70 @@ TEST_F(HierarchicalIcpTest, RefinementEconomiesKeepThePose) {
   }
 }
 
+// A template scanned with the elbows bent (as people hold a scan pose): its neutral forearm is
+// flexed, so a hinge limit counted from the neutral pose would keep a straight arm out of reach.
+// The model is the synthetic body's own, placed as it stands in the scan pose (every fixed frame
+// the scan's moving frame: the elbow's axis across the bend, the forearm's Z along the bent bone).
+BodyTemplate BentElbowTemplate(const SyntheticBody& body, double elbow_deg) {
+  const KinematicModel& m = body.model;
+  BodyPose scan = NeutralPose(m);
+  for (const char* name : {"LeftForeArm", "RightForeArm"}) scan.angles[m.Find(name)][0] = elbow_deg / kRadToDeg;
+  const std::vector<Eigen::Isometry3d> w = ForwardKinematics(m, scan);
+  std::vector<JointDefinition> joints(m.JointCount());
+  for (int j = 0; j < m.JointCount(); ++j) {
+    joints[j] = m.joint(j);
+    joints[j].origin = w[j].translation();
+    joints[j].world_from_fixed = w[j].linear();
+  }
+  BodyTemplate t;
+  t.model = KinematicModel::Build(joints, "bent-elbow template");
+  t.forward = body.landmarks.forward;
+  t.up = body.landmarks.up;
+  t.surface = SampleSyntheticSurface(body, scan, 0.01, 77);
+  t.provenance.builder = "test: synthetic body scanned with bent elbows";
+  return t;
+}
+
+// The tracker measures the bend and counts the limits from the straight arm: nearly straight arms
+// (a walk's) come back within 2 degrees; with the limits as given they are held tens of degrees off.
+TEST_F(HierarchicalIcpTest, HingeLimitsCountFromTheStraightLimb) {
+  const KinematicModel& m = body_->model;
+  const BodyTemplate bent = BentElbowTemplate(*body_, 70);
+  const IcpModel model = IcpModel::Prepare(bent);
+  for (const char* name : {"LeftForeArm", "RightForeArm"}) {
+    const int j = model.kinematics().Find(name);
+    EXPECT_NEAR(StraightHingeAngle(bent.model, j) * kRadToDeg, -70, 0.5) << name;
+    EXPECT_NEAR(model.kinematics().joint(j).limits[0].min, bent.model.joint(j).limits[0].min - 70 / kRadToDeg, 0.01);
+  }
+  // The straight synthetic body: nothing moves.
+  for (int j = 0; j < m.JointCount(); ++j) EXPECT_NEAR(StraightHingeAngle(m, j), 0.0, 1e-6) << m.name(j);
+
+  IcpModelOptions as_given;
+  as_given.hinge_limits_from_straight = false;
+  const IcpModel unshifted = IcpModel::Prepare(bent, as_given);
+  std::mt19937 rng(4321);
+  RandomPoseOptions walk;
+  walk.min_hinge_deg = 3;
+  walk.max_hinge_deg = 15;
+  walk.max_joint_deg = 15;
+  for (int t = 0; t < 3; ++t) {
+    const BodyPose truth = RandomPose(*body_, walk, rng);
+    const TemplateSurface data = SampleSyntheticSurface(*body_, truth, 0.01, 3000 + t);
+    const auto wt = ForwardKinematics(m, truth);
+    const FrameFit fit = FitFrame(model, data.positions, data.normals, FrameFitOptions{});
+    const FrameFit stuck = FitFrame(unshifted, data.positions, data.normals, FrameFitOptions{});
+    EXPECT_EQ(fit.status, FitStatus::kOk) << fit.Summary();
+    for (const char* name : {"LeftForeArm", "RightForeArm", "LeftArm", "RightArm"}) {
+      const int j = m.Find(name);
+      const double dir = std::acos(std::min(1.0, BoneDirectionWorld(fit.world_from_joint, j).dot(BoneDirectionWorld(wt, j))));
+      EXPECT_LT(dir * kRadToDeg, 2.0) << "pose " << t << " " << name;
+    }
+    // Counted from the bent scan, the limit holds the forearm tens of degrees short of straight.
+    const int fore = m.Find("LeftForeArm");
+    const double off = std::acos(std::min(1.0, BoneDirectionWorld(stuck.world_from_joint, fore).dot(BoneDirectionWorld(wt, fore))));
+    EXPECT_GT(off * kRadToDeg, 20.0) << "pose " << t;
+  }
+}
+
 }  // namespace
 }  // namespace hullcap

@@ -1,0 +1,101 @@
+// Functional joint centres: a template whose elbow, knee and hip are deliberately misplaced is
+// corrected by a short simulated range-of-motion trial (the simulator's true hulls), towards the
+// simulator's true joint centres; a trial that does not move a joint leaves it.
+#include "carve/hull_surface.h"
+#include "icp/functional/functional_joints.h"
+#include "rigs/input_error.h"
+#include "skeleton/humanoid.h"
+#include "tests/skeleton/scan_truth.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+namespace hullcap {
+namespace {
+
+using J = HumanoidJoint;
+
+BodyTemplate WithMovedJoints(const BodyTemplate& t, const std::vector<std::pair<J, Eigen::Vector3d>>& moves) {
+  HumanoidLandmarks lm = LandmarksOf(t.model, t.forward, t.up);
+  for (const auto& [j, d] : moves) lm.joint_centre[std::size_t(j)] += d;
+  lm.joint_centre[0] = 0.5 * (lm.joint_centre[int(J::kLeftUpLeg)] + lm.joint_centre[int(J::kRightUpLeg)]);
+  BodyTemplate out = t;
+  out.model = BuildHumanoidModel(lm);
+  return out;
+}
+
+std::vector<TrialFrame> Trial(const sim::Performer& p, int count, int step) {
+  std::vector<TrialFrame> frames;
+  for (int f = 0; f < count; ++f) {
+    const sim::SimPose pose = sim::MotionPose(sim::Motion::kRangeOfMotion, p, f * step);
+    OccupancyGrid occ;
+    occ.grid = VoxelGrid::Over(CaptureVolume{}, 0.01);
+    occ.occupied = sim::TrueOccupancy(p.PosedMesh(pose), occ.grid);
+    const SurfaceCloud s = ExtractSurface(occ);
+    frames.push_back({f * step, s.points, s.normals});
+  }
+  return frames;
+}
+
+TEST(FunctionalJoints, MisplacedJointsMoveTowardsTheTruth) {
+  const sim::Performer performer{sim::PerformerOptions{}};
+  const testing::TrueScan scan = testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0));
+  const SurfaceCloud surface = ExtractSurface(scan.hull);
+  const TemplateBuildResult built = BuildTemplateFromScan(scan.hull, surface.points, surface.normals);
+  ASSERT_TRUE(built.ok()) << built.reason;
+  // The seed: left elbow 3 cm down its arm, right knee 3 cm up its thigh, left hip 2.5 cm high (the
+  // hinges moved across their axes: a hinge does not show where along its axis its centre is).
+  const BodyTemplate seed =
+      WithMovedJoints(built.body_template, {{J::kLeftForeArm, Eigen::Vector3d(0, 0, -0.03)},
+                                            {J::kRightLeg, Eigen::Vector3d(0, 0, 0.03)},
+                                            {J::kLeftUpLeg, Eigen::Vector3d(0, 0, 0.025)}});
+  const std::vector<TrialFrame> trial = Trial(performer, 30, 6);
+  const FunctionalJointResult r = RefineJointCentres(seed, trial);
+  std::printf("%s", r.Summary().c_str());
+  EXPECT_GE(r.frames_fitted, 20);
+  auto truth = [&](J j) { return scan.truth.joint_position[int(testing::SimSegmentOf(int(j)))]; };
+  for (J j : {J::kLeftForeArm, J::kRightLeg, J::kLeftUpLeg}) {
+    // A hinge's centre is found across its axis only (the template's Y axis of the joint's frame).
+    const bool hinge = j != J::kLeftUpLeg;
+    const Eigen::Vector3d axis = seed.model.world_from_fixed_neutral(int(j)).linear().col(1);
+    auto across = [&](const Eigen::Vector3d& e) { return hinge ? (e - axis * axis.dot(e)).norm() : e.norm(); };
+    const double before = across(seed.model.joint(int(j)).origin - truth(j));
+    const double after = across(r.body_template.model.joint(int(j)).origin - truth(j));
+    std::printf("%s: %.2f -> %.2f cm from the true centre%s\n", HumanoidJointName(j), 100 * before, 100 * after,
+                hinge ? " (across the hinge's axis)" : "");
+    EXPECT_LT(after, 0.5 * before) << HumanoidJointName(j);
+    EXPECT_LT(after, 0.015) << HumanoidJointName(j);
+  }
+  for (const FunctionalJoint& f : r.joints)
+    if (f.moved) EXPECT_LE(f.rms_after, f.rms_before + 1e-9) << f.name;
+  EXPECT_EQ(r.body_template.Check(), "");
+  EXPECT_GE(r.inlier_after, r.inlier_before - 0.01);
+}
+
+TEST(FunctionalJoints, StillTrialKeepsTheTemplate) {
+  const sim::Performer performer{sim::PerformerOptions{}};
+  const testing::TrueScan scan = testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0));
+  const SurfaceCloud surface = ExtractSurface(scan.hull);
+  const TemplateBuildResult built = BuildTemplateFromScan(scan.hull, surface.points, surface.normals);
+  ASSERT_TRUE(built.ok()) << built.reason;
+  std::vector<TrialFrame> still;
+  OccupancyGrid occ;
+  occ.grid = VoxelGrid::Over(CaptureVolume{}, 0.01);
+  occ.occupied = sim::TrueOccupancy(performer.PosedMesh(sim::MotionPose(sim::Motion::kScanPose, performer, 0)), occ.grid);
+  const SurfaceCloud s = ExtractSurface(occ);
+  for (int f = 0; f < 10; ++f) still.push_back({f, s.points, s.normals});
+  const FunctionalJointResult r = RefineJointCentres(built.body_template, still);
+  for (const FunctionalJoint& f : r.joints) {
+    EXPECT_FALSE(f.moved) << f.name;
+    EXPECT_FALSE(f.note.empty()) << f.name;
+  }
+  for (int j = 0; j < kHumanoidJointCount; ++j)
+    EXPECT_EQ(r.body_template.model.joint(j).origin, built.body_template.model.joint(j).origin);
+  FunctionalJointOptions bad;
+  bad.min_frames = 1;
+  EXPECT_THROW(RefineJointCentres(built.body_template, still, bad), InputError);
+}
+
+}  // namespace
+}  // namespace hullcap
