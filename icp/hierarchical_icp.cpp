@@ -237,6 +237,111 @@ Eigen::Isometry3d FitChild(const FrameContext& ctx, int j, const Eigen::Isometry
   return best_w;
 }
 
+// The segments of joint r's subtree (r first, parents before children).
+std::vector<int> Subtree(const KinematicModel& km, int r) {
+  std::vector<int> out = {r};
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (int c : km.children(out[i])) out.push_back(c);
+  return out;
+}
+
+// Samples of the subtree's segments with an inlier within the gate, against the data `view` leaves.
+int SubtreeInliers(const FrameContext& ctx, const std::vector<int>& subtree, const std::vector<Eigen::Isometry3d>& w,
+                   const FrameDataView& view) {
+  int inliers = 0;
+  for (int j : subtree)
+    inliers += EvaluateBody(Single(ctx.model.segment(j), w[j]), view, ctx.InlierGate(),
+                            ctx.options.segment.normal_min_dot).inliers;
+  return inliers;
+}
+
+// Recovery aimed at what failed: each chain hanging from the trunk (an arm, a leg, the neck and
+// head) with a segment matching below accept_segment_ratio is fitted again, its first joint from the
+// best `limb_recovery_starts` rotations of the coarse grid and its other joints by the hierarchy from
+// there, against the data the rest of the body leaves; the chain keeps whichever placement matches
+// more of its samples. The rest of the body stays where the fit put it. Returns the chains refitted.
+int RefitPoorLimbs(const FrameContext& ctx, const std::vector<bool>& in_trunk, const FrameFit& fit,
+                   std::vector<Eigen::Isometry3d>* est, std::vector<SegmentFitSummary>* summaries) {
+  const KinematicModel& km = ctx.model.kinematics();
+  const FrameFitOptions& o = ctx.options;
+  const int n = km.JointCount();
+  std::vector<int> roots;
+  for (int j = 0; j < n; ++j) {
+    if (in_trunk[j] || fit.segments[j].samples == 0 || fit.segments[j].inlier_ratio >= o.accept_segment_ratio) continue;
+    int r = j;
+    while (km.parent(r) >= 0 && !in_trunk[km.parent(r)]) r = km.parent(r);
+    if (km.parent(r) >= 0 && std::find(roots.begin(), roots.end(), r) == roots.end()) roots.push_back(r);
+  }
+  int changed = 0;
+  for (int r : roots) {
+    const std::vector<int> chain = Subtree(km, r);
+    std::vector<bool> in_chain(n, false);
+    for (int j : chain) in_chain[j] = true;
+    std::vector<std::uint8_t> others(ctx.data.points.size(), 0);
+    for (int j = 0; j < n; ++j)
+      if (!in_chain[j])
+        ClaimExplainedPoints(Single(ctx.model.segment(j), (*est)[j]), ctx.View(others.data()), o.claim_distance,
+                             o.claim_normal_dot, &others);
+    const FrameDataView left = ctx.View(others.data());
+    const SegmentSurface& seg = ctx.model.segment(r);
+    const Eigen::Isometry3d neutral = (*est)[km.parent(r)] * km.parent_from_fixed(r);
+    auto placed = [&](const Eigen::Matrix3d& local) {
+      Eigen::Isometry3d w = neutral;
+      w.linear() = neutral.linear() * local;
+      return w;
+    };
+    const Eigen::Matrix3d current = neutral.linear().transpose() * (*est)[r].linear();
+    std::vector<std::pair<double, Eigen::Matrix3d>> grid;
+    for (const Eigen::Matrix3d& R : CoarseRotations(km, r, o.coarse_directions))
+      grid.emplace_back(QuickScore(seg, placed(R), left, o.coarse_gate, o.segment.normal_min_dot), R);
+    std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<Eigen::Matrix3d> tried = {current};
+    int best_inliers = SubtreeInliers(ctx, chain, *est, left);
+    std::vector<Eigen::Isometry3d> best = *est;
+    std::vector<SegmentFitSummary> best_summaries = *summaries;
+    int starts = 0;
+    for (std::size_t g = 0; g < grid.size() && starts < o.limb_recovery_starts; ++g) {
+      bool distinct = true;
+      for (const Eigen::Matrix3d& t : tried) distinct = distinct && RotationAngleBetween(t, grid[g].second) >= 20 * kPi / 180;
+      if (!distinct) continue;
+      tried.push_back(grid[g].second);
+      ++starts;
+      std::vector<Eigen::Isometry3d> w = *est;
+      std::vector<SegmentFitSummary> sums = *summaries;
+      const Eigen::Isometry3d w0 = placed(grid[g].second);
+      const BodyFitResult fr =
+          FitBody(Single(seg, w0), IcpMotion::kRotationAboutPivot, neutral.translation(), left, o.segment);
+      w[r] = fr.delta * w0;
+      sums[r] = SegmentFitSummary{};
+      sums[r].iterations = fr.iterations;
+      sums[r].converged = fr.converged;
+      std::vector<std::uint8_t> claimed = others;
+      ClaimExplainedPoints(Single(seg, w[r]), ctx.View(claimed.data()), o.claim_distance, o.claim_normal_dot, &claimed);
+      for (std::size_t k = 1; k < chain.size(); ++k) {
+        const int j = chain[k];
+        sums[j] = SegmentFitSummary{};
+        w[j] = FitChild(ctx, j, w[km.parent(j)], claimed, &sums[j]);
+        ClaimExplainedPoints(Single(ctx.model.segment(j), w[j]), ctx.View(claimed.data()), o.claim_distance,
+                             o.claim_normal_dot, &claimed);
+      }
+      const int inliers = SubtreeInliers(ctx, chain, w, left);
+      if (inliers > best_inliers) {
+        best_inliers = inliers;
+        best = std::move(w);
+        best_summaries = std::move(sums);
+      }
+    }
+    if (best[r].isApprox((*est)[r])) continue;
+    for (int j : chain) {
+      (*est)[j] = best[j];
+      (*summaries)[j] = best_summaries[j];
+      (*summaries)[j].retries += starts;
+    }
+    ++changed;
+  }
+  return changed;
+}
+
 // The paper's hierarchy from one root placement: every joint's world placement (full rotations).
 std::vector<Eigen::Isometry3d> SolveHierarchy(const FrameContext& ctx, const Hypothesis& h,
                                               std::vector<SegmentFitSummary>* summaries) {
@@ -355,6 +460,7 @@ std::string FrameFitOptions::Check() const {
     return "'failed_inlier_ratio' must be in [0, poor_inlier_ratio].";
   if (!(inlier_distance > 0)) return "'inlier_distance' must be positive.";
   if (!(segment_poor_ratio >= 0 && segment_poor_ratio <= 1)) return "'segment_poor_ratio' must be in [0, 1].";
+  if (limb_recovery_starts < 0) return "'limb_recovery_starts' must be >= 0.";
   if (coarse_starts < 0) return "'coarse_starts' must be >= 0.";
   if (!(coarse_accept_ratio >= 0 && coarse_accept_ratio <= 1)) return "'coarse_accept_ratio' must be in [0, 1].";
   if (coarse_directions < 4) return "'coarse_directions' must be at least 4.";
@@ -579,7 +685,32 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
     best.refine = rr;
   }
   SetStatus(options, km, &best);
-  if (options.recover && best.status != FitStatus::kOk) {
+  // Recovery. When the trunk matched, what failed is a limb: its chain is refitted from more starts
+  // (cheap: a few segments), and the root is not searched again unless limb_recovery_only is off.
+  // Otherwise every other root orientation gets the whole hierarchy, then lower, pitched starts.
+  std::vector<bool> in_trunk(std::size_t(km.JointCount()), false);
+  for (int j : trunk) in_trunk[std::size_t(j)] = true;
+  bool trunk_matched = best.status != FitStatus::kFailed;
+  for (int j : trunk)
+    trunk_matched = trunk_matched && best.segments[j].inlier_ratio >= options.accept_segment_ratio;
+  bool search_root = options.recover && best.status != FitStatus::kOk;
+  if (search_root && trunk_matched && options.limb_recovery_starts > 0) {
+    std::vector<Eigen::Isometry3d> est = best.world_from_joint;
+    std::vector<SegmentFitSummary> summaries = best.segments;
+    if (RefitPoorLimbs(ctx, in_trunk, best, &est, &summaries) > 0) {
+      const RefineResult rr = RefineArticulated(model, ctx.data, options.refine, &est);
+      FrameFit f = Finish(ctx, distinct[best_i], est, summaries, true);
+      f.refine = rr;
+      if (Score(f) > Score(best)) {
+        best = std::move(f);
+        best.recovered = true;
+      }
+      SetStatus(options, km, &best);
+      search_root = !options.limb_recovery_only;
+    }
+  }
+  search_root = search_root && best.status != FitStatus::kOk;
+  if (search_root) {
     for (int i = 0; i < int(distinct.size()); ++i) {
       if (used[i]) continue;
       FrameFit f;
@@ -592,7 +723,7 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
     SetStatus(options, km, &best);
   }
   int extra_starts = 0;
-  if (options.recover && best.status != FitStatus::kOk) {
+  if (search_root && best.status != FitStatus::kOk) {
     // Still poor: the pelvis may be far from where a standing template puts it (a deep squat lowers
     // it, pushes it back and tips it forward). Try the best orientations again from lower, further
     // back and pitched-forward starts, ranked like the others; the best few get the whole hierarchy.

@@ -87,9 +87,14 @@ struct FrameFitOptions {
   double segment_poor_ratio = 0.5;   // a segment matching less than this flags the frame poor, in [0, 1]
   double inlier_distance = 0.02;     // metres: model point within this of the data (normals agreeing) = inlier
   int min_data_points = 200;         // fewer surface points than this: failed
-  // When the fit is poor: try every root orientation (not just the best hypotheses) and, with a start
-  // pose, also the template's own start; keep the best.
+  // When the fit is poor: if the trunk (root and the segments above it) matched at least
+  // accept_segment_ratio, each poorly matched limb chain is refitted from the best
+  // `limb_recovery_starts` rotations of its first joint's coarse grid, the rest of the body held; the
+  // root is searched again (every other root orientation, then lower and pitched-forward starts) only
+  // when the trunk did not match, or no limb was to blame, or limb_recovery_only is off.
   bool recover = true;
+  int limb_recovery_starts = 6;  // >= 0; 0 = no limb recovery (the root search on every poor frame)
+  bool limb_recovery_only = true;
   RefineOptions refine;  // articulated refinement after the hierarchy (iterations = 0: the paper alone)
   DofShiftOptions dof;
   std::string Check() const;  // empty when valid, else a sentence naming the field

@@ -98,6 +98,8 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
               {"inlier_distance", f.inlier_distance},
               {"min_data_points", f.min_data_points},
               {"recover", f.recover},
+              {"limb_recovery_starts", f.limb_recovery_starts},
+              {"limb_recovery_only", f.limb_recovery_only},
               {"refine",
                {{"iterations", f.refine.iterations}, {"gate", f.refine.gate},
                 {"label_distance", f.refine.label_distance}, {"normal_min_dot", f.refine.normal_min_dot},

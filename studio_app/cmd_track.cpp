@@ -53,7 +53,7 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--data-spacing", o.fit.data_spacing, "Spacing the hull's points are thinned to, metres")
       ->capture_default_str();
-  cmd->add_flag("--no-recover", a->no_recover, "Do not retry a poor frame from every root orientation");
+  cmd->add_flag("--no-recover", a->no_recover, "Do not retry a poor frame (its poorly matched limbs, then the root from every orientation)");
   cmd->add_flag("--quiet", a->quiet, "No progress bar");
   distributed::AddRunFlags(cmd, &a->run);
   cmd->callback([a, cmd] {

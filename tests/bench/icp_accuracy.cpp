@@ -309,12 +309,14 @@ int main(int argc, char** argv) {
         {"root_yaw_candidates", &o.root_yaw_candidates}, {"root_ranking_iterations", &o.root_ranking_iterations},
         {"root_trunk_segments", &o.root_trunk_segments}, {"root_hypotheses", &o.root_hypotheses},
         {"coarse_starts", &o.coarse_starts}, {"coarse_directions", &o.coarse_directions},
+        {"limb_recovery_starts", &o.limb_recovery_starts},
         {"segment.max_iterations", &o.segment.max_iterations}, {"segment.max_samples", &o.segment.max_samples},
         {"segment.max_data_points", &o.segment.max_data_points}, {"root.max_iterations", &o.root.max_iterations},
         {"refine.iterations", &o.refine.iterations}, {"refine.max_samples", &o.refine.max_samples},
         {"refine.max_data_points", &o.refine.max_data_points}, {"refine.coarse_iterations", &o.refine.coarse_iterations},
         {"refine.coarse_data_points", &o.refine.coarse_data_points}, {"refine.label_every", &o.refine.label_every}};
-    std::map<std::string, bool*> b = {{"recover", &o.recover}, {"segment.data_to_model", &o.segment.data_to_model}};
+    std::map<std::string, bool*> b = {{"recover", &o.recover}, {"limb_recovery_only", &o.limb_recovery_only},
+                                      {"segment.data_to_model", &o.segment.data_to_model}};
     for (const std::string& kv : sets) {
       const std::size_t eq = kv.find('=');
       const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);

@@ -286,5 +286,46 @@ TEST_F(HierarchicalIcpTest, HingeLimitsCountFromTheStraightLimb) {
   }
 }
 
+// A limb the hierarchy misses (here made certain by fitting each segment from its neutral rotation
+// alone: an arm raised forwards and a forearm folded are out of reach of a rotation-only ICP from
+// the hanging arm) is mended by the recovery aimed at that chain: its first joint refitted from the
+// coarse grid while the rest of the body stays, with no further root hypothesis solved. The search
+// over every root orientation instead (limb_recovery_starts = 0) solves more hierarchies.
+TEST_F(HierarchicalIcpTest, RecoveryRefitsThePoorLimbNotTheRoot) {
+  const KinematicModel& m = body_->model;
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  BodyPose reach = NeutralPose(m);
+  reach.angles[m.Find("LeftArm")][1] = 165 * kDeg;
+  reach.angles[m.Find("LeftForeArm")][0] = 40 * kDeg;
+  ASSERT_TRUE(WithinLimits(m, reach, 1e-9));
+  const TemplateSurface data = SampleSyntheticSurface(*body_, reach, 0.01, 99);
+  const auto wt = ForwardKinematics(m, reach);
+  FrameFitOptions neutral_only;
+  neutral_only.coarse_starts = 0;
+  neutral_only.segment_retry_ratio = 0;
+  FrameFitOptions no_recovery = neutral_only;
+  no_recovery.recover = false;
+  FrameFitOptions root_search = neutral_only;
+  root_search.limb_recovery_starts = 0;
+  const FrameFit stuck = FitFrame(*model_, data.positions, data.normals, no_recovery);
+  const FrameFit limb = FitFrame(*model_, data.positions, data.normals, neutral_only);
+  const FrameFit root = FitFrame(*model_, data.positions, data.normals, root_search);
+  auto off_deg = [&](const FrameFit& f, const char* name) {
+    const int j = m.Find(name);
+    return std::acos(std::min(1.0, BoneDirectionWorld(f.world_from_joint, j).dot(BoneDirectionWorld(wt, j)))) * kRadToDeg;
+  };
+  EXPECT_NE(stuck.status, FitStatus::kOk) << stuck.Summary();
+  EXPECT_GT(off_deg(stuck, "LeftArm"), 30.0);
+  EXPECT_EQ(limb.status, FitStatus::kOk) << limb.Summary();
+  EXPECT_TRUE(limb.recovered);
+  EXPECT_EQ(limb.hypotheses, stuck.hypotheses);
+  EXPECT_GT(root.hypotheses, stuck.hypotheses);
+  for (const char* name : {"LeftArm", "LeftForeArm", "LeftHand", "RightArm", "Chest"})
+    EXPECT_LT(off_deg(limb, name), 3.0) << name;
+  std::printf("raised arm: no recovery %.1f deg (%s); limb recovery %.2f deg (%s); root search %.1f deg (%s)\n",
+              off_deg(stuck, "LeftArm"), stuck.Summary().c_str(), off_deg(limb, "LeftArm"), limb.Summary().c_str(),
+              off_deg(root, "LeftArm"), root.Summary().c_str());
+}
+
 }  // namespace
 }  // namespace hullcap
