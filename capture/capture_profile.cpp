@@ -131,7 +131,7 @@ CaptureProfile ParseCaptureProfile(const std::string& text, const std::string& s
   ojson doc;
   try {
     doc = ojson::parse(text);
-  } catch (const ojson::parse_error& e) {
+  } catch (const ojson::exception& e) {
     throw InputError(source + " is not valid JSON (" + e.what() + ")");
   }
   if (!doc.is_object()) throw InputError(source + " must hold a JSON object");

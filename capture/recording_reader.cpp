@@ -73,7 +73,7 @@ Recording Recording::Open(const std::string& dir) {
   ojson doc;
   try {
     doc = ojson::parse(r.info_json_);
-  } catch (const ojson::parse_error& e) {
+  } catch (const ojson::exception& e) {
     throw InputError(info_path + " is not valid JSON (" + e.what() + ")");
   }
   if (!doc.is_object() || !doc.contains("format") || doc.at("format") != "hullcap-recording/1")

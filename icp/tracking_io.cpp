@@ -84,7 +84,7 @@ TrackedFrame ParseTrackedFrame(const KinematicModel& model, const std::string& t
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw InputError(source + ": not valid JSON (" + std::string(e.what()) + ").");
   }
   auto need = [&](const json& o, const char* key) -> const json& {
@@ -167,7 +167,7 @@ void WriteTrackingSummary(const KinematicModel& model, const std::vector<Tracked
   j["frame_count"] = frames.size();
   try {
     j["options"] = json::parse(info.options_json);
-  } catch (const json::parse_error&) {
+  } catch (const json::exception&) {
     j["options"] = json::object();
   }
   json joints = json::array();

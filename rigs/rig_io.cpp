@@ -118,7 +118,7 @@ Rig ParseRig(const std::string& text, const std::string& source, std::vector<std
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     Fail(source, "", std::string("not valid JSON (") + e.what() + ")");
   }
   Rig rig;

@@ -76,7 +76,7 @@ SessionInfo ParseSessionInfo(const std::string& text, const std::string& source)
   ojson doc;
   try {
     doc = ojson::parse(text);
-  } catch (const ojson::parse_error& e) {
+  } catch (const ojson::exception& e) {
     throw InputError(source + " is not valid JSON (" + e.what() + ")");
   }
   if (!doc.is_object()) throw InputError(source + " must hold a JSON object");

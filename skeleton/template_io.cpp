@@ -118,7 +118,7 @@ BodyTemplate ParseTemplate(const std::string& text, const std::string& source) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw InputError(source + ": not valid JSON (" + std::string(e.what()) + ").");
   }
   if (!j.is_object()) throw InputError(source + ": a template file must be a JSON object.");

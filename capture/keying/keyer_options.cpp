@@ -139,7 +139,7 @@ KeyerOptions KeyerOptions::FromJson(const std::string& json_text, const std::str
   ojson doc;
   try {
     doc = ojson::parse(json_text);
-  } catch (const ojson::parse_error& e) {
+  } catch (const ojson::exception& e) {
     throw InputError(source + " is not valid JSON (" + e.what() + ")");
   }
   if (!doc.is_object()) throw InputError(source + ": keyer options must be a JSON object");

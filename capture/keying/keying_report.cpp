@@ -89,7 +89,7 @@ KeyingReport KeyingReport::FromJson(const std::string& text, const std::string& 
   ojson doc;
   try {
     doc = ojson::parse(text);
-  } catch (const ojson::parse_error& e) {
+  } catch (const ojson::exception& e) {
     throw InputError(source + " is not valid JSON (" + e.what() + ")");
   }
   const auto need = [&](const ojson& o, const char* key, const std::string& where) -> const ojson& {
