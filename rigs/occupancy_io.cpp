@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstring>
 
 namespace hullcap {
@@ -50,8 +51,9 @@ void SaveOccupancy(const OccupancyGrid& occ, const std::string& path) {
   WriteFileAtomically(path, out);
 }
 
-OccupancyGrid LoadOccupancy(const std::string& path) {
-  const std::string data = ReadFile(path);
+OccupancyGrid LoadOccupancy(const std::string& path) { return ParseOccupancy(ReadFile(path), path); }
+
+OccupancyGrid ParseOccupancy(const std::string& data, const std::string& path) {
   auto fail = [&](const std::string& why) -> OccupancyGrid {
     throw InputError("occupancy file '" + path + "': " + why);
   };
@@ -66,32 +68,53 @@ OccupancyGrid LoadOccupancy(const std::string& path) {
     return fail(std::string("bad header (") + e.what() + ")");
   }
   OccupancyGrid occ;
+  std::int64_t dims[3] = {0, 0, 0};
   try {
     const auto& o = h.at("origin");
     const auto& d = h.at("dims");
     occ.grid.origin = Eigen::Vector3d(o.at(0).get<double>(), o.at(1).get<double>(), o.at(2).get<double>());
     occ.grid.voxel_size = h.at("voxel_size").get<double>();
-    occ.grid.dims = Eigen::Vector3i(d.at(0).get<int>(), d.at(1).get<int>(), d.at(2).get<int>());
+    for (int k = 0; k < 3; ++k) {
+      if (!d.at(k).is_number_integer()) return fail("header field 'dims' must hold 3 integers");
+      dims[k] = d.at(k).get<std::int64_t>();
+    }
     if (h.at("encoding") != "rle32") return fail("unknown encoding");
   } catch (const nlohmann::json::exception& e) {
     return fail(std::string("header field missing or mistyped (") + e.what() + ")");
   }
-  if (!(occ.grid.voxel_size > 0) || (occ.grid.dims.array() <= 0).any()) return fail("bad grid in header");
+  if (!(occ.grid.voxel_size > 0) || !std::isfinite(occ.grid.voxel_size) || !occ.grid.origin.allFinite() ||
+      dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0)
+    return fail("bad grid in header");
+  // Checked before the product is formed (it could overflow) and before anything is allocated: the
+  // grid sizes the voxel array, so it must be one a studio machine can hold.
+  constexpr std::int64_t kMaxVoxels = std::int64_t(1) << 30;
+  if (dims[0] > kMaxVoxels || dims[1] > kMaxVoxels / dims[0] || dims[2] > kMaxVoxels / (dims[0] * dims[1]))
+    return fail("header field 'dims' [" + std::to_string(dims[0]) + ", " + std::to_string(dims[1]) + ", " +
+                std::to_string(dims[2]) + "] makes more than " + std::to_string(kMaxVoxels) + " voxels");
+  occ.grid.dims = Eigen::Vector3i(int(dims[0]), int(dims[1]), int(dims[2]));
   const std::int64_t total = occ.grid.Count();
-  occ.occupied.assign(std::size_t(total), 0);
   const std::size_t body = data.size() - eol - 1;
   if (body % 4 != 0) return fail("truncated run data");
+  auto run = [&](std::size_t i) {
+    const unsigned char* b = reinterpret_cast<const unsigned char*>(&data[eol + 1 + 4 * i]);
+    return std::uint32_t(b[0] | (b[1] << 8) | (b[2] << 16) | (std::uint32_t(b[3]) << 24));
+  };
+  // The runs must cover the grid exactly before the grid is allocated.
   std::int64_t pos = 0;
+  for (std::size_t i = 0; i < body / 4; ++i) {
+    pos += run(i);
+    if (pos > total) return fail("runs exceed the grid");
+  }
+  if (pos != total) return fail("runs cover " + std::to_string(pos) + " of " + std::to_string(total) + " voxels (truncated?)");
+  occ.occupied.assign(std::size_t(total), 0);
+  pos = 0;
   std::uint8_t state = 0;
   for (std::size_t i = 0; i < body / 4; ++i) {
-    const unsigned char* b = reinterpret_cast<const unsigned char*>(&data[eol + 1 + 4 * i]);
-    const std::uint32_t r = b[0] | (b[1] << 8) | (b[2] << 16) | (std::uint32_t(b[3]) << 24);
-    if (pos + r > total) return fail("runs exceed the grid");
+    const std::uint32_t r = run(i);
     if (state) std::memset(&occ.occupied[std::size_t(pos)], 1, r);
     pos += r;
     state ^= 1;
   }
-  if (pos != total) return fail("runs cover " + std::to_string(pos) + " of " + std::to_string(total) + " voxels (truncated?)");
   return occ;
 }
 

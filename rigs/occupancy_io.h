@@ -22,5 +22,7 @@ struct OccupancyGrid {
 // Written atomically. Throws InputError naming the file on failure.
 void SaveOccupancy(const OccupancyGrid& occupancy, const std::string& path);
 OccupancyGrid LoadOccupancy(const std::string& path);
+// The same from the file's bytes; `source` names the origin in error messages.
+OccupancyGrid ParseOccupancy(const std::string& data, const std::string& source);
 
 }  // namespace hullcap

@@ -35,5 +35,27 @@ TEST(OccupancyIo, RoundTripIsExact) {
   std::filesystem::remove(path);
 }
 
+// A header's dims size the voxel array: dims whose product overflows or exceeds what a hull file may
+// hold, and runs that do not cover the grid, are refused before anything is allocated.
+TEST(OccupancyIo, RefusesGridsTheDataCannotBack) {
+  const std::string head = "hullcap-occupancy/1\n";
+  auto file = [&](const std::string& dims, const std::string& runs) {
+    return head + R"({"origin":[0,0,0],"voxel_size":0.01,"dims":)" + dims + R"(,"encoding":"rle32","occupied":0})" +
+           "\n" + runs;
+  };
+  const std::string one_run("\x06\x00\x00\x00", 4);  // 6 empty voxels
+  EXPECT_EQ(ParseOccupancy(file("[3,2,1]", one_run), "a.occ").grid.Count(), 6);
+  EXPECT_THROW(ParseOccupancy(file("[-2147483649,2,1]", one_run), "a.occ"), InputError);
+  EXPECT_THROW(ParseOccupancy(file("[2000000,2000000,2000000]", one_run), "a.occ"), InputError);
+  EXPECT_THROW(ParseOccupancy(file("[3.5,2,1]", one_run), "a.occ"), InputError);
+  EXPECT_THROW(ParseOccupancy(file("[1024,1024,512]", one_run), "a.occ"), InputError);  // runs cover 6 voxels
+  try {
+    ParseOccupancy(file("[2000000,2000000,2000000]", one_run), "hulls/000001.occ");
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hulls/000001.occ"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("dims"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace hullcap
