@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstdio>
 #include <sstream>
+#include <tuple>
 
 namespace hullcap {
 
@@ -27,16 +28,20 @@ std::vector<double> Numbers(const toml::node* node, const std::string& where) {
   return out;
 }
 
-// "cam_2" before "cam_10": compare by the trailing number when both keys end in one.
+// "cam_2" before "cam_10": compare by the trailing number when both keys end in one. The digits are
+// compared as text (shorter without leading zeros is smaller), so a key of any length sorts.
 bool NaturalLess(const std::string& a, const std::string& b) {
   auto split = [](const std::string& s) {
     std::size_t i = s.size();
     while (i > 0 && std::isdigit(static_cast<unsigned char>(s[i - 1]))) --i;
-    return std::make_pair(s.substr(0, i), i < s.size() ? std::stoll(s.substr(i)) : -1LL);
+    std::string digits = s.substr(i);
+    digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size() - (digits.empty() ? 0 : 1)));
+    return std::make_tuple(s.substr(0, i), i < s.size(), digits.size(), digits);
   };
   const auto pa = split(a), pb = split(b);
-  if (pa.first != pb.first) return a < b;
-  return pa.second < pb.second;
+  if (std::get<0>(pa) != std::get<0>(pb)) return a < b;
+  return std::make_tuple(std::get<1>(pa), std::get<2>(pa), std::get<3>(pa)) <
+         std::make_tuple(std::get<1>(pb), std::get<2>(pb), std::get<3>(pb));
 }
 
 std::string Num(double v) {
