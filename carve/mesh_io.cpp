@@ -1,6 +1,8 @@
 // The only file of the carve module that includes OpenMesh.
 #include "carve/mesh_io.h"
 
+#include "carve/point_file_header.h"
+#include "rigs/atomic_file.h"
 #include "rigs/input_error.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -55,6 +57,11 @@ HullMesh LoadMesh(const std::string& path) {
   TriMesh tm;
   OpenMesh::IO::Options opt;
   if (!std::filesystem::exists(path)) throw InputError("mesh file '" + path + "' does not exist");
+  // OpenMesh trusts a PLY header (a damaged one makes it loop or size its buffers): checked first.
+  if (Extension(path) == ".ply") {
+    const std::string problem = PlyHeaderProblem(ReadFile(path));
+    if (!problem.empty()) throw InputError("mesh file '" + path + "': " + problem);
+  }
   if (!OpenMesh::IO::read_mesh(tm, path, opt)) throw InputError("could not read mesh file '" + path + "'");
   HullMesh mesh;
   mesh.vertices.reserve(tm.n_vertices());

@@ -1,6 +1,8 @@
 // The only file of the carve module that includes PCL.
 #include "carve/surface_cloud_io.h"
 
+#include "carve/point_file_header.h"
+#include "rigs/atomic_file.h"
 #include "rigs/input_error.h"
 
 #include <pcl/console/print.h>
@@ -8,6 +10,8 @@
 #include <pcl/io/ply_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/conversions.h>
+#include <pcl/PCLPointCloud2.h>
 
 #include <filesystem>
 #include <system_error>
@@ -62,12 +66,27 @@ void SaveSurfaceCloud(const SurfaceCloud& cloud, const std::string& path) {
 SurfaceCloud LoadSurfaceCloud(const std::string& path) {
   const std::string ext = Extension(path);
   if (!std::filesystem::exists(path)) throw InputError("surface file '" + path + "' does not exist");
+  // PCL trusts the header (a damaged one crashes it or sizes its buffers): checked first.
+  if (ext == ".ply" || ext == ".pcd") {
+    const std::string bytes = ReadFile(path);
+    const std::string problem = ext == ".ply" ? PlyHeaderProblem(bytes) : PcdHeaderProblem(bytes);
+    if (!problem.empty()) throw InputError("surface file '" + path + "': " + problem);
+  }
   pcl::PointCloud<pcl::PointNormal> pc;
   int rc = -1;
   try {
     // PCL warns about the camera element its own PLY writer adds; only real errors matter here.
     pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
-    rc = ext == ".ply" ? pcl::io::loadPLYFile(path, pc) : pcl::io::loadPCDFile(path, pc);
+    // Read as a blob first: a PLY's camera element sets its width and height, which the conversion
+    // to points trusts, so they must agree with the data read.
+    pcl::PCLPointCloud2 blob;
+    rc = ext == ".ply" ? pcl::io::loadPLYFile(path, blob) : pcl::io::loadPCDFile(path, blob);
+    if (rc == 0 && std::uint64_t(blob.width) * blob.height * blob.point_step != blob.data.size())
+      throw InputError("surface file '" + path + "': its size (" + std::to_string(blob.width) + " x " +
+                       std::to_string(blob.height) + " points) does not match its data (damaged camera element?)");
+    if (rc == 0) pcl::fromPCLPointCloud2(blob, pc);
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception&) {
     rc = -1;
   }
