@@ -16,6 +16,7 @@ option(HULLCAP_WITH_MPI "Build the distributed (MPI) processing path" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(HullcapToolchain)
+include(HullcapFuzz)
 include(HullcapDependencies)
 include(HullcapModule)
 
