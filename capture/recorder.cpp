@@ -1,10 +1,12 @@
 #include "capture/recorder.h"
 
+#include "rigs/free_space.h"
 #include "rigs/input_error.h"
 #include "rigs/rig_io.h"
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -177,6 +179,20 @@ RecordResult Record(const RecordOptions& options) {
   const std::string problem = options.Check();
   if (!problem.empty()) throw InputError("record: " + problem);
   ValidateRig(options.rig, "rig '" + options.rig.name + "'");
+  {
+    // The raw frames of what is planned (without a limit: the first ten seconds); a disk that fills
+    // up later still ends the recording cleanly (RecordingWriter), this refuses before it starts.
+    double frameset_bytes = 0;
+    for (const Camera& c : options.rig.cameras)
+      frameset_bytes += double(FrameBytes(c.width, c.height, options.profile.pixel_format));
+    const double fps = options.profile.frame_rate > 0 ? options.profile.frame_rate : 30.0;
+    double framesets = options.seconds > 0 ? options.seconds * fps : 1e18;
+    if (options.max_framesets > 0) framesets = std::min(framesets, double(options.max_framesets));
+    if (options.last_seq >= 0) framesets = std::min(framesets, double(options.last_seq + 1));
+    if (framesets > 1e17) framesets = 10 * fps;
+    RequireFreeSpace(options.out_dir, std::uintmax_t(framesets * frameset_bytes),
+                     "a recording of " + std::to_string(std::llround(framesets)) + " framesets");
+  }
 
   // Before any thread is created: the camera array's threads inherit the priority.
   const ScopedThreadPriority priority(options.priority);

@@ -1,5 +1,6 @@
 #include "capture/recording_convert.h"
 
+#include "rigs/free_space.h"
 #include "rigs/input_error.h"
 
 #include <nlohmann/json.hpp>
@@ -74,6 +75,12 @@ SessionExportResult ExportSession(const Recording& rec, const SessionExportOptio
   const std::int64_t offset = rec.frame_offset();
   if (first + offset < 0) throw InputError("recording '" + rec.dir() + "': its frames would get negative indices");
   result.first_frame = int(first + offset);
+  {
+    double pixels = 0;
+    for (const RecordingCamera& c : rec.cameras()) pixels += double(c.width) * c.height;
+    RequireFreeSpace(options.session_dir, std::uintmax_t(pixels * result.framesets * kMinPngFrameBytesPerPixel),
+                     "the frames of " + std::to_string(result.framesets) + " framesets as images");
+  }
   SessionInfo info;
   info.kind = ParseSessionKind(options.kind.empty() ? rec.kind() : options.kind, "export kind");
   info.fps = rec.fps();

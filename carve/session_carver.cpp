@@ -4,6 +4,7 @@
 #include "carve/mesh_io.h"
 #include "carve/surface_cloud_io.h"
 #include "rigs/atomic_file.h"
+#include "rigs/free_space.h"
 #include "rigs/image_file.h"
 #include "rigs/input_error.h"
 #include "rigs/session.h"
@@ -214,6 +215,10 @@ CarveSessionPlan PlanCarveSession(const std::string& session_dir, const SessionC
   models->grid = VoxelGrid::Over(models->rig.capture_volume, options.carve.voxel_size);
   plan.models = models;
   plan.out_dir = options.out_dir.empty() ? session_dir + "/hulls" : options.out_dir;
+  // At least a square metre of surface per frame, 12 bytes a surface voxel (a body has about two).
+  const double v = options.carve.voxel_size;
+  RequireFreeSpace(plan.out_dir, std::uintmax_t(double(plan.end_frame - first) * 12.0 / (v * v)),
+                   "the hulls of " + std::to_string(plan.end_frame - first) + " frames");
   std::error_code ec;
   fs::create_directories(plan.out_dir, ec);
   if (ec) throw InputError("cannot create hull folder '" + plan.out_dir + "': " + ec.message());

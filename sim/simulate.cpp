@@ -1,5 +1,6 @@
 #include "sim/simulate.h"
 
+#include "rigs/free_space.h"
 #include "rigs/input_error.h"
 #include "rigs/atomic_file.h"
 #include "rigs/occupancy_io.h"
@@ -85,6 +86,15 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
   extra["simulated"] = true;
   extra["ground_truth"] = "ground_truth/truth.json";
   info.extra_json = extra.dump();
+  {
+    double pixels = 0;
+    for (const Camera& c : o.rig.cameras) pixels += double(c.width) * c.height;
+    // Frames and clean plates, plus the true silhouettes (masks) of every frame.
+    RequireFreeSpace(o.out_dir,
+                     std::uintmax_t(pixels * ((frames + o.clean_plate_frames) * kMinPngFrameBytesPerPixel +
+                                              frames * kMinPngMaskBytesPerPixel)),
+                     "a simulated session of " + std::to_string(frames) + " frames");
+  }
   SessionWriter writer(o.out_dir, info, o.rig);
   const fs::path dir(o.out_dir);
   const fs::path truth_dir = dir / "ground_truth";

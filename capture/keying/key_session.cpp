@@ -3,6 +3,7 @@
 #include "capture/keying/key_frame.h"
 #include "capture/keying/key_preview.h"
 #include "rigs/atomic_file.h"
+#include "rigs/free_space.h"
 #include "rigs/image_file.h"
 #include "rigs/input_error.h"
 #include "rigs/session.h"
@@ -181,6 +182,12 @@ KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& o
   const fs::path truth_dir = fs::path(session.dir()) / "ground_truth" / "silhouettes";
   plan.out_dir = out_dir.string();
   plan.truth_dir = truth_dir.string();
+  if (options.write_masks) {
+    double pixels = 0;
+    for (int c : plan.cameras) pixels += double(rig.cameras[c].width) * rig.cameras[c].height;
+    RequireFreeSpace(session.dir(), std::uintmax_t(pixels * count * kMinPngMaskBytesPerPixel),
+                     "the silhouettes of " + std::to_string(count) + " frames");
+  }
   std::error_code ec;
   for (int c : plan.cameras) {
     fs::create_directories(out_dir / rig.cameras[c].name, ec);

@@ -12,6 +12,8 @@
 #include "tests/carve/analytic_scene.h"
 
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -189,6 +191,20 @@ TEST(SessionCarver, WritesHullsAndFlagsBadSilhouettes) {
   // The written occupancy is the frame's hull.
   const OccupancyGrid occ = LoadOccupancy(dir + "/hulls/000000.occ");
   EXPECT_EQ(occ.OccupiedCount(), res.records[0].result.occupied_voxels);
+
+  // A disk too full for the hulls (HULLCAP_FREE_SPACE_BYTES stands in for it): refused before a
+  // frame is carved, the hulls already written left as they were.
+  const auto before = fs::last_write_time(dir + "/hulls/000000.occ");
+  ::setenv("HULLCAP_FREE_SPACE_BYTES", "1000", 1);
+  try {
+    CarveSession(dir, opt);
+    ADD_FAILURE() << "no refusal";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not enough free disk space for the hulls of 3 frames"), std::string::npos)
+        << e.what();
+  }
+  ::unsetenv("HULLCAP_FREE_SPACE_BYTES");
+  EXPECT_EQ(fs::last_write_time(dir + "/hulls/000000.occ"), before);
 
   // No silhouettes at all: a clear error.
   fs::remove_all(dir + "/silhouettes");

@@ -8,6 +8,8 @@
 #include "tests/keying/synthetic_studio.h"
 
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -179,6 +181,22 @@ TEST_F(KeySessionTest, UnknownCameraIsAnInputError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("png_compression"), std::string::npos);
   }
+}
+
+// A disk too full for the silhouettes: refused before any is written, naming the session folder.
+TEST_F(KeySessionTest, RefusesWhenTheDiskCannotHoldTheSilhouettes) {
+  const Session session = Session::Open(dir_);
+  ::setenv("HULLCAP_FREE_SPACE_BYTES", "1000", 1);
+  try {
+    KeySession(session, KeySessionOptions{});
+    ADD_FAILURE() << "no refusal";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("not enough free disk space for the silhouettes of"), std::string::npos) << m;
+    EXPECT_NE(m.find(dir_), std::string::npos) << m;
+  }
+  ::unsetenv("HULLCAP_FREE_SPACE_BYTES");
+  EXPECT_FALSE(fs::exists(fs::path(dir_) / "silhouettes" / "keying.json"));
 }
 
 TEST(KeyingReport, RejectsBrokenFilesNamingTheField) {

@@ -196,6 +196,26 @@ TEST_F(TrackedSessionTest, WrongCommandLinesExitTwo) {
   EXPECT_EQ(r.code, 0) << r.output;
 }
 
+// Not enough disk (stood in for by HULLCAP_FREE_SPACE_BYTES): simulate and record refuse before
+// writing anything, with exit 2 and a sentence naming the folder and the figures.
+TEST(AppCommands, RefuseBeforeALongWriteThatCannotFit) {
+  const fs::path out = fs::temp_directory_path() / ("hullcap_app_disk_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  ::setenv("HULLCAP_FREE_SPACE_BYTES", "100000000", 1);
+  CommandRun r = Hullcap("simulate --out " + (out / "sim").string() + " --frames 30");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("not enough free disk space for a simulated session of 30 frames"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(out / "sim" / "frames"));
+  r = Hullcap("record --simulated --out " + (out / "rec").string() + " --frames 300 --framesets 300 --quiet");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("not enough free disk space for a recording of 300 framesets"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(out / "rec" / "cameras"));
+  ::unsetenv("HULLCAP_FREE_SPACE_BYTES");
+  fs::remove_all(out);
+}
+
 TEST_F(TrackedSessionTest, ReportRendersViewsPlotsAndFlaggedFrames) {
   const CommandRun r = Hullcap("report " + dir_.string() + " --size 160 --joints LeftArm,LeftForeArm,NoSuchJoint");
   ASSERT_EQ(r.code, 0) << r.output;
