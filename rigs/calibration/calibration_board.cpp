@@ -5,6 +5,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
 namespace hullcap {
 
 int CalibrationBoardDictionaryId(const CalibrationBoard& board) { return ArucoDictionaryId(board.dictionary); }
@@ -35,6 +39,15 @@ CalibrationBoard ParseCalibrationBoard(const std::string& json_text, const std::
   CalibrationBoard b;
   auto field = [&](const char* name, auto* out) {
     if (!j.contains(name)) throw InputError(source + ": calibration_board has no field '" + name + "'");
+    // nlohmann converts a number of any size to int by a plain cast (undefined for 1e22): counts
+    // must be integers an int holds.
+    if constexpr (std::is_same_v<std::decay_t<decltype(*out)>, int>) {
+      const nlohmann::json& v = j.at(name);
+      if (!v.is_number_integer() || v.get<std::int64_t>() < std::numeric_limits<int>::min() ||
+          v.get<std::int64_t>() > std::numeric_limits<int>::max() ||
+          (v.is_number_unsigned() && v.get<std::uint64_t>() > std::uint64_t(std::numeric_limits<int>::max())))
+        throw InputError(source + ": calibration_board field '" + name + "' must be an integer");
+    }
     try {
       j.at(name).get_to(*out);
     } catch (const std::exception&) {

@@ -5,7 +5,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -34,6 +36,14 @@ cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& key, const std:
     if (required) throw InputError(path + ": no matrix '" + key + "'");
     return {};
   }
+  // OpenCV allocates the rows x cols a matrix claims before reading its data: the claim must be
+  // one its data list can fill.
+  if (n.isMap()) {
+    const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
+    if (!rows.isInt() || !cols.isInt() || !data.isSeq() || int(rows) < 0 || int(cols) < 0 ||
+        std::int64_t(int(rows)) * int(cols) > std::int64_t(data.size()))
+      throw InputError(path + ": '" + key + "' claims more rows x cols than its data holds");
+  }
   cv::Mat m;
   try {
     n >> m;
@@ -45,14 +55,52 @@ cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& key, const std:
   return m;
 }
 
+// OpenCV 4.6's YAML parser can loop forever on damaged text (a document marker run into other text),
+// so the layout EasyMocap writes is checked first: "%YAML:1.0", "---", then lines of a map of named
+// entries (a key and ':' at the start, or indented keys and '- ' list items).
+std::string YamlLayoutProblem(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (number == 1) {
+      if (line.rfind("%YAML", 0) != 0) return "line 1 must be the %YAML header";
+      continue;
+    }
+    if (number == 2) {
+      if (line != "---") return "line 2 must be '---'";
+      continue;
+    }
+    const std::size_t start = line.find_first_not_of(' ');
+    if (start == std::string::npos || line[start] == '#') continue;
+    const char c = line[start];
+    const bool item = c == '-' && (start + 1 == line.size() || line[start + 1] == ' ');
+    const bool key = (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '"') && line.find(':') != std::string::npos;
+    const bool continued = start > 0;  // an indented continuation of a flow list ("data: [ ...")
+    if (!item && !key && !continued) return "line " + std::to_string(number) + " is not an entry of a YAML map";
+  }
+  return "";
+}
+
 cv::FileStorage Open(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");
+  if (const std::string problem = YamlLayoutProblem(ReadFile(path)); !problem.empty())
+    throw InputError(path + ": not an OpenCV YAML file as EasyMocap writes it (" + problem + ")");
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) throw InputError(path + ": not a readable OpenCV YAML file");
+    // Lookups by name assert (cv::Exception) on a file whose top level is not a map.
+    if (!fs.root().isMap()) throw InputError(path + ": not an OpenCV YAML file of named entries");
     return fs;
   } catch (const cv::Exception& e) {
     throw InputError(path + ": not a readable OpenCV YAML file (" + e.msg + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception&) {
+    // OpenCV's YAML parser also throws standard exceptions (std::length_error) on damaged text.
+    throw InputError(path + ": not a readable OpenCV YAML file");
   }
 }
 
