@@ -35,6 +35,13 @@ struct Reader {
     if (!std::isfinite(d)) Fail(field, "is not finite");
     return d;
   }
+  // An integer an int holds (a cast of a larger number is undefined, and no index or count of a
+  // template comes near it).
+  int Int(const json& v, const std::string& field) const {
+    const double d = Number(v, field);
+    if (d != std::floor(d) || d < -2147483648.0 || d > 2147483647.0) Fail(field, "must be an integer (within +-2^31)");
+    return int(d);
+  }
   std::string String(const json& v, const std::string& field) const {
     if (!v.is_string()) Fail(field, "must be a string");
     return v.get<std::string>();
@@ -130,7 +137,7 @@ BodyTemplate ParseTemplate(const std::string& text, const std::string& source) {
     const json& p = j["provenance"];
     TemplateProvenance& o = body.provenance;
     if (p.contains("scan_session")) o.scan_session = r.String(p["scan_session"], "provenance.scan_session");
-    if (p.contains("scan_frame")) o.scan_frame = int(r.Number(p["scan_frame"], "provenance.scan_frame"));
+    if (p.contains("scan_frame")) o.scan_frame = r.Int(p["scan_frame"], "provenance.scan_frame");
     if (p.contains("builder")) o.builder = r.String(p["builder"], "provenance.builder");
     if (p.contains("created")) o.created = r.String(p["created"], "provenance.created");
     if (p.contains("voxel_size")) o.voxel_size = r.Number(p["voxel_size"], "provenance.voxel_size");
@@ -176,9 +183,9 @@ BodyTemplate ParseTemplate(const std::string& text, const std::string& source) {
 
   const json& s = r.Get(j, "surface", "");
   const json& count_json = r.Get(s, "count", "surface.");
-  const double count_d = r.Number(count_json, "surface.count");
-  if (count_d < 0 || count_d != std::floor(count_d)) r.Fail("surface.count", "must be a non-negative integer");
-  const std::size_t n = std::size_t(count_d);
+  const int count = r.Int(count_json, "surface.count");
+  if (count < 0) r.Fail("surface.count", "must be a non-negative integer");
+  const std::size_t n = std::size_t(count);
   const json& pos = r.Array(r.Get(s, "positions", "surface."), "surface.positions", 3 * n);
   const json& nrm = r.Array(r.Get(s, "normals", "surface."), "surface.normals", 3 * n);
   const json& seg = r.Array(r.Get(s, "segments", "surface."), "surface.segments", n);
@@ -193,7 +200,7 @@ BodyTemplate ParseTemplate(const std::string& text, const std::string& source) {
     const float len = body.surface.normals[i].norm();
     if (len < 0.5f) r.Fail("surface.normals", "entry " + std::to_string(i) + " is not a unit vector");
     body.surface.normals[i] /= len;
-    body.surface.segment[i] = int(r.Number(seg[i], "surface.segments"));
+    body.surface.segment[i] = r.Int(seg[i], "surface.segments");
   }
 
   if (j.contains("mesh") && !j["mesh"].is_null()) {
@@ -206,12 +213,12 @@ BodyTemplate ParseTemplate(const std::string& text, const std::string& source) {
       body.mesh.vertices.emplace_back(float(r.Number(v[i], "mesh.vertices")), float(r.Number(v[i + 1], "mesh.vertices")),
                                       float(r.Number(v[i + 2], "mesh.vertices")));
     for (std::size_t i = 0; i < t.size(); i += 3)
-      body.mesh.triangles.emplace_back(int(r.Number(t[i], "mesh.triangles")), int(r.Number(t[i + 1], "mesh.triangles")),
-                                       int(r.Number(t[i + 2], "mesh.triangles")));
+      body.mesh.triangles.emplace_back(r.Int(t[i], "mesh.triangles"), r.Int(t[i + 1], "mesh.triangles"),
+                                       r.Int(t[i + 2], "mesh.triangles"));
     if (mj.contains("vertex_segments")) {
       const json& vs = mj["vertex_segments"];
       if (!vs.is_array()) r.Fail("mesh.vertex_segments", "must be an array");
-      for (const json& x : vs) body.mesh.vertex_segment.push_back(int(r.Number(x, "mesh.vertex_segments")));
+      for (const json& x : vs) body.mesh.vertex_segment.push_back(r.Int(x, "mesh.vertex_segments"));
     }
   }
   const std::string problem = body.Check();

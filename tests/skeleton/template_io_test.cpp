@@ -102,6 +102,19 @@ TEST(TemplateIo, RejectsBrokenFilesNamingTheField) {
   j = good;
   j["mesh"]["triangles"][1] = 99;
   expect(j, "mesh triangle");
+  // Numbers no int holds are refused, not cast (a cast would be undefined).
+  j = good;
+  j["surface"]["count"] = 1e300;
+  expect(j, "surface.count");
+  j = good;
+  j["surface"]["segments"][0] = 3e9;
+  expect(j, "surface.segments");
+  j = good;
+  j["mesh"]["triangles"][0] = -1e19;
+  expect(j, "mesh.triangles");
+  j = good;
+  j["surface"]["segments"][0] = 1.5;
+  expect(j, "must be an integer");
   try {
     ParseTemplate(good.dump().substr(0, 500), "scan/template.json");
     FAIL();
