@@ -2,6 +2,7 @@
 
 #include "capture/crc32c.h"
 #include "rigs/atomic_file.h"
+#include "rigs/contained_path.h"
 #include "rigs/input_error.h"
 #include "rigs/rig_io.h"
 
@@ -101,7 +102,7 @@ Recording Recording::Open(const std::string& dir) {
     if (!ParsePixelFormat(pf, &c.format))
       throw InputError(where + ": field 'pixel_format' is \"" + pf + "\"; expected one of " + PixelFormatList());
     if (c.width <= 0 || c.height <= 0) throw InputError(where + ": width and height must be positive");
-    const std::string file = (fs::path(dir) / Field<std::string>(cams[i], "file", where)).string();
+    const std::string file = ContainedPath(dir, Field<std::string>(cams[i], "file", where), where + ", field 'file'");
     const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw InputError("cannot open camera " + c.name + "'s file '" + file + "': " + std::strerror(errno));
     r.files_->fds.push_back(fd);

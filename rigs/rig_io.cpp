@@ -1,6 +1,7 @@
 #include "rigs/rig_io.h"
 
 #include "rigs/atomic_file.h"
+#include "rigs/contained_path.h"
 #include "rigs/input_error.h"
 
 #include <nlohmann/json.hpp>
@@ -69,6 +70,9 @@ void ValidateRig(const Rig& rig, const std::string& source) {
     const Camera& c = rig.cameras[i];
     const std::string where = CameraWhere(i, c.name);
     if (c.name.empty()) Fail(source, where + ", field 'name'", "the name is empty");
+    if (!IsSafeFileName(c.name))
+      Fail(source, where + ", field 'name'",
+           "the name becomes a folder name and must not be '.' or '..' nor hold '/', '\\', ':' or control characters");
     if (!names.insert(c.name).second) Fail(source, where + ", field 'name'", "another camera has the same name");
     if (!c.serial.empty() && !serials.insert(c.serial).second)
       Fail(source, where + ", field 'serial'", "another camera has the same serial '" + c.serial + "'");

@@ -1,6 +1,7 @@
 #include "rigs/session.h"
 
 #include "rigs/atomic_file.h"
+#include "rigs/contained_path.h"
 #include "rigs/image_file.h"
 #include "rigs/input_error.h"
 #include "rigs/rig_io.h"
@@ -128,7 +129,8 @@ Session Session::Open(const std::string& dir) {
   if (!fs::is_directory(dir)) throw InputError("session folder '" + dir + "' does not exist");
   if (!fs::exists(json_path)) throw InputError("'" + dir + "' is not a session: it has no session.json");
   s.info_ = ParseSessionInfo(ReadFile(json_path), json_path);
-  s.rig_ = LoadRig((fs::path(dir) / s.info_.rig_file).string(), &s.notes_);
+  s.rig_ = LoadRig(ContainedPath(dir, s.info_.rig_file, (fs::path(dir) / "session.json").string() + ", field 'rig'"),
+                   &s.notes_);
   // The last frame on disk, over every camera: frame files are named by their index.
   long long last = -1;
   const std::string ext = "." + s.info_.image_format;

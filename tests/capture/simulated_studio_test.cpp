@@ -12,6 +12,8 @@
 #include "test_rig.h"
 
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 #include <opencv2/core.hpp>
 
 #include <sys/mount.h>
@@ -296,7 +298,20 @@ TEST(SimulatedStudio, AFullDiskStopsTheRecorderCleanly) {
   o.simulation = SyntheticStudio(rig);
   o.seconds = 4;
   o.writer.reserve_bytes = 64 << 10;
+  // Four seconds do not fit on 2 MB: the recorder refuses before it starts, writing nothing.
+  try {
+    Record(o);
+    ADD_FAILURE() << "the recording was not refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not enough free disk space for a recording of 120 framesets"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(o.out_dir));
+  // The disk had room when the recording started and something else filled it (the free space the
+  // recorder sees at the start stands in for that): it stops cleanly, what it wrote intact.
+  ::setenv("HULLCAP_FREE_SPACE_BYTES", "1000000000000", 1);
   const RecordResult r = Record(o);
+  ::unsetenv("HULLCAP_FREE_SPACE_BYTES");
   std::printf("%s\n", r.Summary().c_str());
   EXPECT_EQ(r.status, RecordStatus::kDiskFull);
   EXPECT_NE(r.message.find("No space left on device"), std::string::npos) << r.message;
