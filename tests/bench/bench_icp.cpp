@@ -5,10 +5,12 @@
 //
 // BM_FitFrame: one frame at a time on one thread (latency). BM_FitFramesParallel/2: frames spread over
 // 2 threads, as `hullcap track` runs them; ms_per_frame is wall time / frames (throughput).
-// BM_FitSession/<session>: the same over every frame of a carved session on disk with a template
-// file, one benchmark per session, when HULLCAP_BENCH_TEMPLATE names the template and
-// HULLCAP_BENCH_SESSIONS the sessions (separated by ':'); poor_frames counts the frames flagged,
-// each of which pays for its recovery (scripts/measure-tracking-corpus.sh makes such sessions).
+// BM_FitSession/<session>/<recovery>: the same over every frame of a carved session on disk with a
+// template file, when HULLCAP_BENCH_TEMPLATE names the template and HULLCAP_BENCH_SESSIONS the
+// sessions (separated by ':'); each session twice, side by side: limb_recovery (the default) and
+// root_search (limb_recovery_starts = 0: every poor frame searched again from every root start).
+// poor_frames counts the frames flagged, each of which pays for its recovery
+// (scripts/measure-tracking-corpus.sh makes such sessions).
 #include "carve/carve_frameset.h"
 #include "icp/hierarchical_icp.h"
 #include "icp/icp_model.h"
@@ -156,8 +158,7 @@ struct SessionFrames {
   std::vector<std::vector<Eigen::Vector3f>> points, normals;
 };
 
-void BM_FitSession(benchmark::State& state, const IcpModel* model, const SessionFrames* f) {
-  const FrameFitOptions o;
+void BM_FitSession(benchmark::State& state, const IcpModel* model, const SessionFrames* f, FrameFitOptions o) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
   const int frames = int(f->points.size());
   double seconds = 0;
@@ -197,11 +198,17 @@ void RegisterSessions() {
       f->points.push_back(std::move(p));
       f->normals.push_back(std::move(n));
     }
-    benchmark::RegisterBenchmark(("BM_FitSession/" + std::filesystem::path(dir).filename().string()).c_str(),
-                                 BM_FitSession, &model, f)
-        ->Unit(benchmark::kMillisecond)
-        ->UseRealTime()
-        ->Iterations(1);
+    // Side by side: the default recovery (a poor limb refitted) and the root searched again on
+    // every poor frame (limb_recovery_starts = 0, the recovery before the limb's).
+    FrameFitOptions root_search;
+    root_search.limb_recovery_starts = 0;
+    const std::string name = std::filesystem::path(dir).filename().string();
+    for (const auto& [label, o] : {std::pair<std::string, FrameFitOptions>{"limb_recovery", FrameFitOptions{}},
+                                   std::pair<std::string, FrameFitOptions>{"root_search", root_search}})
+      benchmark::RegisterBenchmark(("BM_FitSession/" + name + "/" + label).c_str(), BM_FitSession, &model, f, o)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime()
+          ->Iterations(1);
   }
 }
 
