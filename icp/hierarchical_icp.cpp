@@ -686,8 +686,8 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
   }
   SetStatus(options, km, &best);
   // Recovery. When the trunk matched, what failed is a limb: its chain is refitted from more starts
-  // (cheap: a few segments), and the root is not searched again unless limb_recovery_only is off.
-  // Otherwise every other root orientation gets the whole hierarchy, then lower, pitched starts.
+  // (cheap: a few segments). A frame still poor (or whose trunk failed) has the root searched again:
+  // every other root orientation gets the whole hierarchy, then lower, pitched starts.
   std::vector<bool> in_trunk(std::size_t(km.JointCount()), false);
   for (int j : trunk) in_trunk[std::size_t(j)] = true;
   bool trunk_matched = best.status != FitStatus::kFailed;

@@ -89,12 +89,13 @@ struct FrameFitOptions {
   int min_data_points = 200;         // fewer surface points than this: failed
   // When the fit is poor: if the trunk (root and the segments above it) matched at least
   // accept_segment_ratio, each poorly matched limb chain is refitted from the best
-  // `limb_recovery_starts` rotations of its first joint's coarse grid, the rest of the body held; the
-  // root is searched again (every other root orientation, then lower and pitched-forward starts) only
-  // when the trunk did not match, or no limb was to blame, or limb_recovery_only is off.
+  // `limb_recovery_starts` rotations of its first joint's coarse grid, the rest of the body held. The
+  // root is searched again (every other root orientation, then lower and pitched-forward starts)
+  // when the frame is still poor, unless limb_recovery_only (then only when the trunk did not match
+  // or no limb was to blame: cheaper, for a live studio; on the tune part it kept fewer frames ok).
   bool recover = true;
   int limb_recovery_starts = 6;  // >= 0; 0 = no limb recovery (the root search on every poor frame)
-  bool limb_recovery_only = true;
+  bool limb_recovery_only = false;
   RefineOptions refine;  // articulated refinement after the hierarchy (iterations = 0: the paper alone)
   DofShiftOptions dof;
   std::string Check() const;  // empty when valid, else a sentence naming the field
