@@ -11,7 +11,7 @@
 # Defaults: /tmp/hullcap-tracking-corpus, heldout, heldout-01 .. heldout-06 (tune: tune-01 .. tune-04).
 # The two parts differ in bodies, clips and rig:
 #   tune:    the default rig (16 cameras, 640x480, 2 x 2 m); clips: walk 02_01, two parts of the
-#            dance (jete) 05_16
+#            dance (jete) 05_16, a crouch and broad jump from the playground jumps 01_01
 #   heldout: 16 cameras at 1024x768 on other heights, radius and azimuths around a 2.5 x 2.5 m volume
 #            (written below); clips: walk 07_01, run 02_03, jump and balance 02_04, dance with
 #            folding arms 05_03, basketball dribble 06_05, salsa 60_10
@@ -72,7 +72,8 @@ case "$PART" in
     PERFORMERS=(tune-01 tune-02 tune-03 tune-04)
     CLIPS=(walk_02_01:cmu_002_01_walk_ccrig.bvh:0.6:30
            jete_05_16_a:cmu_005_16_dance_jete_ccrig.bvh:0.0:40
-           jete_05_16_b:cmu_005_16_dance_jete_ccrig.bvh:2.2:30)
+           jete_05_16_b:cmu_005_16_dance_jete_ccrig.bvh:2.2:30
+           jumps_01_01:cmu_01_01_playground_jumps.bvh:1.2:40)
     RIG_ARGS=()
     ;;
   heldout)
