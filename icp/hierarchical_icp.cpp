@@ -450,6 +450,7 @@ std::string FrameFitOptions::Check() const {
   if (root_hypotheses < 1) return "'root_hypotheses' must be at least 1.";
   if (root_ranking_iterations < 1) return "'root_ranking_iterations' must be at least 1.";
   if (root_trunk_segments < 0) return "'root_trunk_segments' must be >= 0.";
+  if (!(root_refit_start_distance > 0)) return "'root_refit_start_distance' must be positive.";
   if (!(data_spacing > 0)) return "'data_spacing' must be positive.";
   if (!(claim_distance > 0)) return "'claim_distance' must be positive.";
   if (!(claim_normal_dot >= -1 && claim_normal_dot <= 1)) return "'claim_normal_dot' must be in [-1, 1].";
@@ -643,11 +644,34 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
   // Each chosen hypothesis: full root fit and the hierarchy; the best is refined.
   int solved = 0;
   // A refined fit is always explained (it may be the answer); an unrefined one only when compared.
+  // The full root fit goes on from where the ranking left the root, twice: with root's wide first
+  // gate (a start still far off, a deep squat) and with a narrow one (a pelvis merged with the
+  // thighs and belly in a crouch slides off under a wide gate). When they part, both get the
+  // hierarchy and the whole body's match decides.
+  IcpSchedule root_refit = options.root;
+  root_refit.start_distance = std::max(root_refit.end_distance,
+                                       std::min(root_refit.start_distance, options.root_refit_start_distance));
   auto solve = [&](int i, bool refine, FrameFit* out) {
-    distinct[i] = fit_root(distinct[i], options.root);
+    const Hypothesis ranked = distinct[i];
+    distinct[i] = fit_root(ranked, options.root);
     std::vector<SegmentFitSummary> summaries;
     std::vector<Eigen::Isometry3d> est = SolveHierarchy(ctx, distinct[i], &summaries);
     ++solved;
+    if (root_refit.start_distance < options.root.start_distance) {
+      const Hypothesis narrow = fit_root(ranked, root_refit);
+      if (!SameHypothesis(narrow.world_from_root, distinct[i].world_from_root)) {
+        std::vector<SegmentFitSummary> narrow_summaries;
+        std::vector<Eigen::Isometry3d> narrow_est = SolveHierarchy(ctx, narrow, &narrow_summaries);
+        ++solved;
+        FrameFit a = Finish(ctx, distinct[i], est, summaries, true);
+        FrameFit b = Finish(ctx, narrow, narrow_est, narrow_summaries, true);
+        if (Score(b) > Score(a)) {
+          distinct[i] = narrow;
+          est = std::move(narrow_est);
+          summaries = std::move(narrow_summaries);
+        }
+      }
+    }
     RefineResult rr;
     if (refine) rr = RefineArticulated(model, ctx.data, options.refine, &est);
     *out = Finish(ctx, distinct[i], est, summaries, refine);

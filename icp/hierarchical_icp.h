@@ -55,6 +55,11 @@ struct FrameFitOptions {
     s.converged_angle = 5e-4;
     return s;
   }();
+  // The full root fit of each hypothesis carried on goes on from its ranked placement with root's
+  // first gate and also with this narrower one (metres, > 0; >= root.start_distance: not tried);
+  // when the two part, both get the hierarchy and the better match of the whole body is kept. A
+  // wide gate alone let a pelvis merged with the thighs and belly (a crouch) slide off.
+  double root_refit_start_distance = 0.05;
   int root_yaw_candidates = 8;   // root starting orientations about the vertical (360 / n apart), >= 1
   int root_ranking_iterations = 10;  // ICP iterations per root start to rank the starts, >= 1
   // Each root start is ranked twice: fitted as the root alone, and fitted first as the trunk (the

@@ -79,6 +79,7 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
                 {"pairing_spacing", o.model.pairing_spacing}};
   j["fit"] = {{"root", ScheduleJson(f.root)},
               {"segment", ScheduleJson(f.segment)},
+              {"root_refit_start_distance", f.root_refit_start_distance},
               {"root_yaw_candidates", f.root_yaw_candidates},
               {"root_ranking_iterations", f.root_ranking_iterations},
               {"root_hypotheses", f.root_hypotheses},

@@ -302,7 +302,7 @@ int main(int argc, char** argv) {
         {"data_spacing", &o.data_spacing}, {"inlier_distance", &o.inlier_distance},
         {"segment.normal_min_dot", &o.segment.normal_min_dot}, {"segment.end_distance", &o.segment.end_distance},
         {"segment.start_distance", &o.segment.start_distance}, {"segment.shrink", &o.segment.shrink},
-        {"root.start_distance", &o.root.start_distance}, {"root.end_distance", &o.root.end_distance},
+        {"root.start_distance", &o.root.start_distance}, {"root_refit_start_distance", &o.root_refit_start_distance}, {"root.end_distance", &o.root.end_distance},
         {"segment.trim_fraction", &o.segment.trim_fraction}, {"refine.gate", &o.refine.gate},
         {"refine.label_distance", &o.refine.label_distance}, {"refine.converged_angle", &o.refine.converged_angle},
         {"refine.converged_shift", &o.refine.converged_shift}, {"refine.robust_scale", &o.refine.robust_scale}};
