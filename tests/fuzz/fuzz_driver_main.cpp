@@ -33,6 +33,19 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 extern "C" __attribute__((weak)) int LLVMFuzzerInitialize(int* argc, char*** argv);
 
+// Whether a sanitizer is built in (gcc says so with a macro, clang through __has_feature).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kUnderSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kUnderSanitizer = true;
+#else
+constexpr bool kUnderSanitizer = false;
+#endif
+#else
+constexpr bool kUnderSanitizer = false;
+#endif
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -257,8 +270,10 @@ int main(int argc, char** argv) {
   }
 
   // A claimed size must not turn into gigabytes: with the address space capped, such an allocation
-  // fails as std::bad_alloc, which the target lets through and this driver reports.
-  if (max_memory_mb > 0) {
+  // fails as std::bad_alloc, which the target lets through and this driver reports. Under a
+  // sanitizer the cap would refuse the sanitizer's own shadow memory; its allocator reports
+  // oversized allocations instead.
+  if (max_memory_mb > 0 && !kUnderSanitizer) {
     rlimit lim{};
     lim.rlim_cur = lim.rlim_max = rlim_t(max_memory_mb) << 20;
     setrlimit(RLIMIT_AS, &lim);
