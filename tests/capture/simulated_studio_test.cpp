@@ -330,5 +330,63 @@ TEST(SimulatedStudio, AFullDiskStopsTheRecorderCleanly) {
   fs::remove_all(mnt, ec);
 }
 
+// A read-only disk: a recording on it still opens with everything it holds, and converting it to a
+// session there, or recording there, is refused with a sentence naming the folder and the reason.
+TEST(SimulatedStudio, AReadOnlyFolderIsRefusedAndNothingIsLost) {
+  if (!testing::InTestNamespace()) {
+    const std::string why = testing::NamespaceUnavailableReason("m");
+    if (!why.empty()) GTEST_SKIP() << "skipped: " << why;
+    EXPECT_EQ(testing::RunCurrentTestInNamespace("m"), 0);
+    return;
+  }
+  const std::string mnt = FreshDir("readonly");
+  fs::create_directories(mnt);
+  ASSERT_EQ(::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=128m"), 0) << std::strerror(errno);
+  const Rig rig = testing::SmallRig(4, 160, 120);
+  RecordOptions o;
+  o.out_dir = mnt + "/rec";
+  o.rig = rig;
+  o.profile.pixel_format = PixelFormat::kMono8;
+  o.simulated = true;
+  o.simulation = SyntheticStudio(rig);
+  o.max_framesets = 5;
+  o.seconds = 5;
+  const RecordResult first = Record(o);
+  ASSERT_TRUE(first.ok()) << first.message;
+  ASSERT_EQ(::mount("tmpfs", mnt.c_str(), "tmpfs", MS_REMOUNT | MS_RDONLY, nullptr), 0) << std::strerror(errno);
+  {
+    const Recording rec = Recording::Open(o.out_dir);
+    EXPECT_EQ(rec.FramesetCount(), int(first.framesets_written));
+    EXPECT_TRUE(rec.Check().ok());
+    SessionExportOptions eo;
+    eo.session_dir = mnt + "/session";
+    try {
+      ExportSession(rec, eo);
+      ADD_FAILURE() << "the conversion onto a read-only disk was not refused";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(mnt), std::string::npos) << m;
+      EXPECT_NE(m.find("Read-only file system"), std::string::npos) << m;
+    }
+  }
+  o.out_dir = mnt + "/rec2";
+  try {
+    const RecordResult r = Record(o);
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.message.find(mnt), std::string::npos) << r.message;
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(mnt), std::string::npos) << m;
+    EXPECT_NE(m.find("Read-only file system"), std::string::npos) << m;
+  }
+  {
+    const Recording rec = Recording::Open(mnt + "/rec");
+    EXPECT_EQ(rec.FramesetCount(), int(first.framesets_written));
+  }
+  EXPECT_EQ(::umount(mnt.c_str()), 0) << std::strerror(errno);
+  std::error_code ec;
+  fs::remove_all(mnt, ec);
+}
+
 }  // namespace
 }  // namespace hullcap::capture
