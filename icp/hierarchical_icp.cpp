@@ -155,6 +155,30 @@ double QuickScore(const SegmentSurface& seg, const Eigen::Isometry3d& w, const F
   return n ? double(hit) / n : 0.0;
 }
 
+// Joint j's coarse grid (CoarseRotations), each rotation scored by QuickScore with the segment placed
+// at `neutral` turned by it, best first.
+std::vector<std::pair<double, Eigen::Matrix3d>> RankedGrid(const FrameContext& ctx, int j,
+                                                           const Eigen::Isometry3d& neutral,
+                                                           const FrameDataView& view) {
+  const FrameFitOptions& o = ctx.options;
+  const SegmentSurface& seg = ctx.model.segment(j);
+  std::vector<std::pair<double, Eigen::Matrix3d>> grid;
+  for (const Eigen::Matrix3d& R : CoarseRotations(ctx.model.kinematics(), j, o.coarse_directions)) {
+    Eigen::Isometry3d w = neutral;
+    w.linear() = neutral.linear() * R;
+    grid.emplace_back(QuickScore(seg, w, view, o.coarse_gate, o.segment.normal_min_dot), R);
+  }
+  std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  return grid;
+}
+
+// A start worth trying: at least 20 degrees from every start tried.
+bool FarFromAll(const Eigen::Matrix3d& R, const std::vector<Eigen::Matrix3d>& tried) {
+  for (const Eigen::Matrix3d& t : tried)
+    if (RotationAngleBetween(t, R) < 20 * kPi / 180) return false;
+  return true;
+}
+
 // Fits one segment about its joint centre from several starts; returns the chosen world placement.
 // Starts: the start pose's rotation (if given), the neutral one, and the best few of a coarse grid
 // scored by QuickScore; more of the grid when the best fit is still poor.
@@ -181,20 +205,13 @@ Eigen::Isometry3d FitChild(const FrameContext& ctx, int j, const Eigen::Isometry
   auto score_grid = [&] {
     if (grid_scored) return;
     grid_scored = true;
-    for (const Eigen::Matrix3d& R : CoarseRotations(km, j, o.coarse_directions))
-      grid.emplace_back(QuickScore(seg, placed(R), view, o.coarse_gate, o.segment.normal_min_dot), R);
-    std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  };
-  auto distinct = [&](const Eigen::Matrix3d& R, const std::vector<Eigen::Matrix3d>& have) {
-    for (const Eigen::Matrix3d& h : have)
-      if (RotationAngleBetween(h, R) < 20 * kPi / 180) return false;
-    return true;
+    grid = RankedGrid(ctx, j, neutral, view);
   };
   std::size_t next = 0;
   auto take_grid = [&](int count, std::vector<Eigen::Matrix3d>* have, std::vector<Eigen::Matrix3d>* out) {
     if (count > 0) score_grid();
     for (; next < grid.size() && count > 0; ++next) {
-      if (!distinct(grid[next].second, *have)) continue;
+      if (!FarFromAll(grid[next].second, *have)) continue;
       have->push_back(grid[next].second);
       out->push_back(grid[next].second);
       --count;
@@ -235,6 +252,22 @@ Eigen::Isometry3d FitChild(const FrameContext& ctx, int j, const Eigen::Isometry
   summary->converged = best.converged;
   summary->retries = retries;
   return best_w;
+}
+
+// The hierarchy over joints [begin, end) (parents before children, every parent already placed in
+// *est): each fitted by FitChild against the data not yet claimed, then claiming what it explains.
+void FitInOrder(const FrameContext& ctx, std::vector<int>::const_iterator begin, std::vector<int>::const_iterator end,
+                std::vector<Eigen::Isometry3d>* est, std::vector<std::uint8_t>* claimed,
+                std::vector<SegmentFitSummary>* summaries) {
+  const KinematicModel& km = ctx.model.kinematics();
+  const FrameFitOptions& o = ctx.options;
+  for (auto it = begin; it != end; ++it) {
+    const int j = *it;
+    (*summaries)[j] = SegmentFitSummary{};
+    (*est)[j] = FitChild(ctx, j, (*est)[km.parent(j)], *claimed, &(*summaries)[j]);
+    ClaimExplainedPoints(Single(ctx.model.segment(j), (*est)[j]), ctx.View(claimed->data()), o.claim_distance,
+                         o.claim_normal_dot, claimed);
+  }
 }
 
 // The segments of joint r's subtree (r first, parents before children).
@@ -291,19 +324,14 @@ int RefitPoorLimbs(const FrameContext& ctx, const std::vector<bool>& in_trunk, c
       return w;
     };
     const Eigen::Matrix3d current = neutral.linear().transpose() * (*est)[r].linear();
-    std::vector<std::pair<double, Eigen::Matrix3d>> grid;
-    for (const Eigen::Matrix3d& R : CoarseRotations(km, r, o.coarse_directions))
-      grid.emplace_back(QuickScore(seg, placed(R), left, o.coarse_gate, o.segment.normal_min_dot), R);
-    std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    const std::vector<std::pair<double, Eigen::Matrix3d>> grid = RankedGrid(ctx, r, neutral, left);
     std::vector<Eigen::Matrix3d> tried = {current};
     int best_inliers = SubtreeInliers(ctx, chain, *est, left);
     std::vector<Eigen::Isometry3d> best = *est;
     std::vector<SegmentFitSummary> best_summaries = *summaries;
     int starts = 0;
     for (std::size_t g = 0; g < grid.size() && starts < o.limb_recovery_starts; ++g) {
-      bool distinct = true;
-      for (const Eigen::Matrix3d& t : tried) distinct = distinct && RotationAngleBetween(t, grid[g].second) >= 20 * kPi / 180;
-      if (!distinct) continue;
+      if (!FarFromAll(grid[g].second, tried)) continue;
       tried.push_back(grid[g].second);
       ++starts;
       std::vector<Eigen::Isometry3d> w = *est;
@@ -317,13 +345,7 @@ int RefitPoorLimbs(const FrameContext& ctx, const std::vector<bool>& in_trunk, c
       sums[r].converged = fr.converged;
       std::vector<std::uint8_t> claimed = others;
       ClaimExplainedPoints(Single(seg, w[r]), ctx.View(claimed.data()), o.claim_distance, o.claim_normal_dot, &claimed);
-      for (std::size_t k = 1; k < chain.size(); ++k) {
-        const int j = chain[k];
-        sums[j] = SegmentFitSummary{};
-        w[j] = FitChild(ctx, j, w[km.parent(j)], claimed, &sums[j]);
-        ClaimExplainedPoints(Single(ctx.model.segment(j), w[j]), ctx.View(claimed.data()), o.claim_distance,
-                             o.claim_normal_dot, &claimed);
-      }
+      FitInOrder(ctx, chain.begin() + 1, chain.end(), &w, &claimed, &sums);
       const int inliers = SubtreeInliers(ctx, chain, w, left);
       if (inliers > best_inliers) {
         best_inliers = inliers;
@@ -354,12 +376,8 @@ std::vector<Eigen::Isometry3d> SolveHierarchy(const FrameContext& ctx, const Hyp
   est[0] = h.world_from_root;
   ClaimExplainedPoints(Single(ctx.model.segment(0), est[0]), ctx.View(claimed.data()), o.claim_distance,
                        o.claim_normal_dot, &claimed);
-  for (int j : km.BreadthFirstOrder()) {
-    if (j == 0) continue;
-    est[j] = FitChild(ctx, j, est[km.parent(j)], claimed, &(*summaries)[j]);
-    ClaimExplainedPoints(Single(ctx.model.segment(j), est[j]), ctx.View(claimed.data()), o.claim_distance,
-                         o.claim_normal_dot, &claimed);
-  }
+  const std::vector<int>& order = km.BreadthFirstOrder();  // the root first
+  FitInOrder(ctx, order.begin() + 1, order.end(), &est, &claimed, summaries);
   return est;
 }
 
