@@ -279,6 +279,24 @@ TEST(SimulatedStudio, LiveHookSeesEveryFramesetInBgr) {
   fs::remove_all(o.out_dir);
 }
 
+// A tmpfs of the given options mounted at `dir` (inside the test's mount namespace).
+::testing::AssertionResult MountTmpfs(const std::string& dir, const char* options) {
+  fs::create_directories(dir);
+  if (::mount("tmpfs", dir.c_str(), "tmpfs", 0, options) == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "mount tmpfs at " << dir << ": " << std::strerror(errno);
+}
+
+// A recording of the in-process simulated studio, 4 cameras at 160 x 120 in Mono8, into out_dir.
+RecordOptions SimulatedMono8Recording(const std::string& out_dir) {
+  RecordOptions o;
+  o.out_dir = out_dir;
+  o.rig = testing::SmallRig(4, 160, 120);
+  o.profile.pixel_format = PixelFormat::kMono8;
+  o.simulated = true;
+  o.simulation = SyntheticStudio(o.rig);
+  return o;
+}
+
 TEST(SimulatedStudio, AFullDiskStopsTheRecorderCleanly) {
   if (!testing::InTestNamespace()) {
     const std::string why = testing::NamespaceUnavailableReason("m");
@@ -287,15 +305,8 @@ TEST(SimulatedStudio, AFullDiskStopsTheRecorderCleanly) {
     return;
   }
   const std::string mnt = FreshDir("fulldisk");
-  fs::create_directories(mnt);
-  ASSERT_EQ(::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=2m"), 0) << std::strerror(errno);
-  const Rig rig = testing::SmallRig(4, 160, 120);
-  RecordOptions o;
-  o.out_dir = mnt + "/rec";
-  o.rig = rig;
-  o.profile.pixel_format = PixelFormat::kMono8;
-  o.simulated = true;
-  o.simulation = SyntheticStudio(rig);
+  ASSERT_TRUE(MountTmpfs(mnt, "size=2m"));
+  RecordOptions o = SimulatedMono8Recording(mnt + "/rec");
   o.seconds = 4;
   o.writer.reserve_bytes = 64 << 10;
   // Four seconds do not fit on 2 MB: the recorder refuses before it starts, writing nothing.
@@ -340,15 +351,8 @@ TEST(SimulatedStudio, AReadOnlyFolderIsRefusedAndNothingIsLost) {
     return;
   }
   const std::string mnt = FreshDir("readonly");
-  fs::create_directories(mnt);
-  ASSERT_EQ(::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=128m"), 0) << std::strerror(errno);
-  const Rig rig = testing::SmallRig(4, 160, 120);
-  RecordOptions o;
-  o.out_dir = mnt + "/rec";
-  o.rig = rig;
-  o.profile.pixel_format = PixelFormat::kMono8;
-  o.simulated = true;
-  o.simulation = SyntheticStudio(rig);
+  ASSERT_TRUE(MountTmpfs(mnt, "size=128m"));
+  RecordOptions o = SimulatedMono8Recording(mnt + "/rec");
   o.max_framesets = 5;
   o.seconds = 5;
   const RecordResult first = Record(o);
