@@ -5,6 +5,6 @@ add_subdirectory(keying)
 file(GLOB HULLCAP_CAPTURE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 hullcap_add_module(NAME capture
   SOURCES ${HULLCAP_CAPTURE_SOURCES}
-  PUBLIC_DEPS hullcap_rigs opencv_core
+  PUBLIC_DEPS hullcap_session opencv_core
   PRIVATE_DEPS PkgConfig::ARAVIS TBB::tbb opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json
                Threads::Threads)

@@ -2,7 +2,7 @@
 
 #include "capture/internal/aravis_glue.h"
 #include "capture/trigger_clock.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig.h"
 
 #include <tbb/parallel_for.h>

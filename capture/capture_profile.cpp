@@ -1,7 +1,7 @@
 #include "capture/capture_profile.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "rigs/rig.h"
 
 #include <nlohmann/json.hpp>

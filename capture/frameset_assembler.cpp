@@ -1,6 +1,6 @@
 #include "capture/frameset_assembler.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <algorithm>
 #include <cmath>

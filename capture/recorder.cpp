@@ -1,7 +1,7 @@
 #include "capture/recorder.h"
 
-#include "rigs/free_space.h"
-#include "rigs/input_error.h"
+#include "common/free_space.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 
 #include <nlohmann/json.hpp>

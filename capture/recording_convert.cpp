@@ -1,8 +1,8 @@
 #include "capture/recording_convert.h"
 
-#include "rigs/free_space.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/free_space.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 
 #include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>

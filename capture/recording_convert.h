@@ -1,11 +1,11 @@
 // Converts a raw recording to the session interchange format (frames/<camera>/<index>.png through
-// rigs/session.h) and a session back to a raw recording.
+// session/session.h) and a session back to a raw recording.
 #pragma once
 
 #include "capture/pixel_format.h"
 #include "capture/recording_reader.h"
 #include "capture/recording_writer.h"
-#include "rigs/session.h"
+#include "session/session.h"
 
 #include <functional>
 #include <string>

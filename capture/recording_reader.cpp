@@ -1,9 +1,9 @@
 #include "capture/recording_reader.h"
 
 #include "capture/crc32c.h"
-#include "rigs/atomic_file.h"
-#include "rigs/contained_path.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/contained_path.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 
 #include <fcntl.h>

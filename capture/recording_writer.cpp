@@ -1,8 +1,8 @@
 #include "capture/recording_writer.h"
 
 #include "capture/crc32c.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "rigs/rig.h"
 #include "rigs/rig_io.h"
 

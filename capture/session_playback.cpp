@@ -1,6 +1,6 @@
 #include "capture/session_playback.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <atomic>
 #include <cstdio>

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "capture/frame_source.h"
-#include "rigs/session.h"
+#include "session/session.h"
 
 #include <memory>
 #include <string>

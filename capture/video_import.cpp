@@ -1,8 +1,8 @@
 #include "capture/video_import.h"
 
 #include "capture/keying/keyer_options.h"
-#include "rigs/free_space.h"
-#include "rigs/input_error.h"
+#include "common/free_space.h"
+#include "common/input_error.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>

@@ -1,6 +1,6 @@
 // Imports one video file per camera (what FreeMoCap, Pose2Sim, EasyMocap and Theia3D start from) into
 // a session "hullcap-session/1" (docs/formats.md), through OpenCV's FFmpeg backend. The frames, the
-// clean plate and session.json are written by the session writer (rigs/session.h) exactly as
+// clean plate and session.json are written by the session writer (session/session.h) exactly as
 // `hullcap record to-session` writes them; what the videos lacked is listed in session.json ("video")
 // and the absent frame files are the flagged gaps every stage already handles.
 //
@@ -9,7 +9,7 @@
 // brightness jumps) can find the offsets instead.
 #pragma once
 
-#include "rigs/session.h"
+#include "session/session.h"
 
 #include <functional>
 #include <map>

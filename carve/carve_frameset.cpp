@@ -5,7 +5,7 @@
 #include "carve/hull_surface.h"
 #include "carve/mesh_topology.h"
 #include "carve/octree_carver.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/voxel_grid.h"
 
 #include <opencv2/imgproc.hpp>

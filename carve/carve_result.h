@@ -3,7 +3,7 @@
 // Plain types only, so downstream stages (template builder, ICP) need no PCL, VTK or OpenMesh.
 #pragma once
 
-#include "rigs/occupancy_io.h"
+#include "session/occupancy_io.h"
 
 #include <Eigen/Core>
 

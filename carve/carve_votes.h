@@ -4,7 +4,7 @@
 #pragma once
 
 #include "carve/silhouette_view.h"
-#include "rigs/occupancy_io.h"
+#include "session/occupancy_io.h"
 
 #include <cstdint>
 #include <vector>

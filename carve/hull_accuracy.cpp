@@ -1,6 +1,6 @@
 #include "carve/hull_accuracy.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <cstdio>
 

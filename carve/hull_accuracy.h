@@ -2,7 +2,7 @@
 // sim::TrueOccupancy, or an analytic shape's).
 #pragma once
 
-#include "rigs/occupancy_io.h"
+#include "session/occupancy_io.h"
 
 #include <cstdint>
 #include <string>

@@ -1,6 +1,6 @@
 #include "carve/octree_carver.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>

@@ -3,11 +3,11 @@
 #include "carve/carve_frameset.h"
 #include "carve/mesh_io.h"
 #include "carve/surface_cloud_io.h"
-#include "rigs/atomic_file.h"
-#include "rigs/free_space.h"
-#include "rigs/image_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/free_space.h"
+#include "common/image_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>

@@ -1,6 +1,6 @@
 #include "carve/silhouette_view.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <opencv2/imgproc.hpp>
 

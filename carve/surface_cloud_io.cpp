@@ -2,9 +2,9 @@
 #include "carve/surface_cloud_io.h"
 
 #include "carve/point_file_header.h"
-#include "rigs/atomic_file.h"
-#include "rigs/disk_full_error.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/disk_full_error.h"
+#include "common/input_error.h"
 
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>

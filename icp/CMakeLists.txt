@@ -3,5 +3,5 @@
 file(GLOB HULLCAP_ICP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 hullcap_add_module(NAME icp
   SOURCES ${HULLCAP_ICP_SOURCES}
-  PUBLIC_DEPS hullcap_rigs hullcap_skeleton Eigen3::Eigen
+  PUBLIC_DEPS hullcap_session hullcap_skeleton Eigen3::Eigen
   PRIVATE_DEPS hullcap_carve nanoflann::nanoflann TBB::tbb nlohmann_json::nlohmann_json)

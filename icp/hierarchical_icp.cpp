@@ -1,6 +1,6 @@
 #include "icp/hierarchical_icp.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/forward_kinematics.h"
 #include "skeleton/joint_rotation.h"
 

@@ -1,6 +1,6 @@
 #include "icp/icp_model.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <algorithm>
 #include <cmath>

@@ -2,10 +2,10 @@
 
 #include "carve/hull_surface.h"
 #include "carve/surface_cloud_io.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
-#include "rigs/occupancy_io.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "session/occupancy_io.h"
+#include "session/session.h"
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>

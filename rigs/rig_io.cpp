@@ -1,8 +1,8 @@
 #include "rigs/rig_io.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/contained_path.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/contained_path.h"
+#include "common/input_error.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,6 +1,6 @@
 #include "rigs/ring_rig.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <cmath>
 #include <cstdio>

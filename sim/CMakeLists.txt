@@ -2,7 +2,7 @@
 file(GLOB HULLCAP_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 hullcap_add_module(NAME sim
   SOURCES ${HULLCAP_SIM_SOURCES}
-  PUBLIC_DEPS hullcap_rigs Eigen3::Eigen opencv_core
+  PUBLIC_DEPS hullcap_session Eigen3::Eigen opencv_core
   PRIVATE_DEPS TBB::tbb opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 # Calibration targets (ChArUco boards in the studio): sim/boards/, library hullcap_sim_boards.
 add_subdirectory(boards)

@@ -1,6 +1,6 @@
 #include "sim/bvh_clip.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <cctype>
 #include <cerrno>

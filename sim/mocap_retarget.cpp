@@ -1,6 +1,6 @@
 #include "sim/mocap_retarget.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "sim/joint_limits.h"
 
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 #include "sim/motion.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "sim/joint_limits.h"
 
 #include <algorithm>

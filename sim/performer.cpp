@@ -1,6 +1,6 @@
 #include "sim/performer.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "sim/body_model.h"
 #include "sim/closed_surface.h"
 #include "sim/joint_limits.h"

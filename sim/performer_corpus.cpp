@@ -1,6 +1,6 @@
 #include "sim/performer_corpus.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "sim/counter_rng.h"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 #include "sim/studio_renderer.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "sim/counter_rng.h"
 #include "sim/studio_background.h"
 

@@ -1,6 +1,8 @@
-# skeleton/: kinematic body model, body template and the template builder. Sources: every .cpp here.
-file(GLOB HULLCAP_SKELETON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# skeleton/: the body model every stage after carving shares (kinematic model, humanoid layout, body
+# pose and forward kinematics, the body template and its file). The scan-to-template builder is its
+# own library in skeleton/scan/ (only the app and the tests use it).
 hullcap_add_module(NAME skeleton
-  SOURCES ${HULLCAP_SKELETON_SOURCES}
-  PUBLIC_DEPS hullcap_rigs Eigen3::Eigen
-  PRIVATE_DEPS hullcap_carve TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+  SOURCES body_pose.cpp body_template.cpp forward_kinematics.cpp humanoid.cpp joint_rotation.cpp
+          kinematic_model.cpp template_io.cpp
+  PUBLIC_DEPS hullcap_common Eigen3::Eigen
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,6 +1,6 @@
 #include "skeleton/humanoid.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <cmath>
 

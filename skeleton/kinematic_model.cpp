@@ -1,6 +1,6 @@
 #include "skeleton/kinematic_model.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/joint_rotation.h"
 
 #include <Eigen/SVD>

@@ -29,6 +29,6 @@ target_link_libraries(hullcap PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json 
 # Review videos (export-video) are written through OpenCV's FFmpeg backend.
 target_link_libraries(hullcap PRIVATE opencv_videoio opencv_imgproc opencv_imgcodecs)
 # Every module library; a command uses the ones it needs (simulate-calibration: hullcap_sim_boards).
-target_link_libraries(hullcap PRIVATE hullcap_rigs hullcap_calibration hullcap_sim hullcap_sim_boards hullcap_keying
-  hullcap_capture hullcap_carve hullcap_skeleton hullcap_icp hullcap_functional hullcap_export hullcap_avatar
+target_link_libraries(hullcap PRIVATE hullcap_session hullcap_calibration hullcap_sim hullcap_sim_boards hullcap_keying
+  hullcap_capture hullcap_carve hullcap_skeleton hullcap_scan hullcap_icp hullcap_functional hullcap_export hullcap_avatar
   hullcap_report hullcap_distributed)

@@ -1,6 +1,6 @@
 #include "studio_app/app_avatar_export.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "studio_app/export/avatar_rig.h"
 #include "studio_app/export/fbx_writer.h"
 #include "studio_app/export/gltf_writer.h"

@@ -1,6 +1,6 @@
 #include "studio_app/app_biomech_export.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/body_pose.h"
 #include "skeleton/forward_kinematics.h"
 #include "studio_app/app_avatar_export.h"

@@ -1,6 +1,6 @@
 #include "studio_app/app_data_dir.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <algorithm>
 #include <cstdlib>

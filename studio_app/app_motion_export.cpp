@@ -1,8 +1,8 @@
 #include "studio_app/app_motion_export.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "skeleton/body_pose.h"
 #include "studio_app/app_avatar_export.h"
 #include "studio_app/app_biomech_export.h"

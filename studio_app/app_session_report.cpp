@@ -2,9 +2,9 @@
 
 #include "carve/mesh_io.h"
 #include "icp/tracking_accuracy.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "studio_app/app_tracked_session.h"
 #include "studio_app/report/html_report.h"
 #include "studio_app/report/scene_renderer.h"

@@ -1,7 +1,7 @@
 #include "studio_app/app_tracked_session.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>

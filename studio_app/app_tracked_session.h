@@ -3,7 +3,7 @@
 #pragma once
 
 #include "icp/tracking_io.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "skeleton/body_template.h"
 
 #include <string>

@@ -1,10 +1,10 @@
 #include "studio_app/app_video_export.h"
 
 #include "carve/mesh_io.h"
-#include "rigs/atomic_file.h"
-#include "rigs/image_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/image_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "studio_app/app_tracked_session.h"
 #include "studio_app/report/scene_renderer.h"
 

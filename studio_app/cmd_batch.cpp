@@ -4,9 +4,9 @@
 // and options) are skipped, so a stopped batch is finished by running the same command again.
 #include "studio_app/commands.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "studio_app/distributed/run_options_cli.h"
 #include "studio_app/distributed/session_digest_stage.h"

@@ -3,12 +3,12 @@
 // (default <out> = <session>/calibration).
 #include "studio_app/commands.h"
 
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "rigs/calibration/rig_calibration.h"
 #include "rigs/calibration/rig_comparison.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
-#include "rigs/session.h"
+#include "session/session.h"
 
 #include <nlohmann/json.hpp>
 

@@ -5,7 +5,7 @@
 #include "studio_app/app_progress.h"
 
 #include "carve/session_carver.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "studio_app/distributed/carve_stage.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "studio_app/distributed/run_options_cli.h"

@@ -6,7 +6,7 @@
 #include "studio_app/app_data_dir.h"
 
 #include "capture/devices.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 #include "rigs/ring_rig.h"
 

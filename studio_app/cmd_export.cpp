@@ -3,8 +3,8 @@
 // low-pass filtered too — into <session>/export/ (docs/formats.md, "Motion export"; docs/export.md).
 #include "studio_app/commands.h"
 
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "studio_app/app_motion_export.h"
 
 #include <algorithm>

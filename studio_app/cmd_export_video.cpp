@@ -6,8 +6,8 @@
 //   hullcap export-video take1 --turntable --frame 40   # review/turntable.mp4: hull + skeleton, orbiting
 #include "studio_app/commands.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "studio_app/app_progress.h"
 #include "studio_app/app_video_export.h"
 

@@ -8,8 +8,8 @@
 #include "studio_app/commands.h"
 
 #include "capture/video_import.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 #include "studio_app/app_progress.h"
 

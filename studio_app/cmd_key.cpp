@@ -6,9 +6,9 @@
 
 #include "capture/keying/key_frame.h"
 #include "capture/keying/key_session.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "studio_app/distributed/key_stage.h"
 #include "studio_app/distributed/run_options_cli.h"

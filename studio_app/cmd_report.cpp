@@ -3,7 +3,7 @@
 // <session>/report/index.html with the session's capture, keying, carving and tracking statistics.
 #include "studio_app/commands.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "studio_app/app_session_report.h"
 
 #include <filesystem>

@@ -5,7 +5,7 @@
 #include "studio_app/app_data_dir.h"
 
 #include "rigs/calibration/rig_interchange.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 
 #include <cstdio>

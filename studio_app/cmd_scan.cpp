@@ -5,7 +5,7 @@
 #include "studio_app/app_progress.h"
 
 #include "icp/functional/functional_session.h"
-#include "skeleton/scan_session.h"
+#include "skeleton/scan/scan_session.h"
 
 #include <iostream>
 #include <memory>

@@ -6,8 +6,8 @@
 
 #include "studio_app/app_progress.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "rigs/ring_rig.h"
 #include "rigs/rig_io.h"
 #include "sim/performer_corpus.h"

@@ -4,7 +4,7 @@
 
 #include "studio_app/app_data_dir.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 #include "sim/boards/calibration_session.h"
 

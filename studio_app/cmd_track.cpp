@@ -7,8 +7,8 @@
 
 #include "icp/track_session.h"
 #include "icp/tracking_accuracy.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "skeleton/template_io.h"
 #include "studio_app/app_progress.h"
 #include "studio_app/distributed/frame_runner.h"

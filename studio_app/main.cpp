@@ -2,8 +2,8 @@
 
 #include "studio_app/build_info.h"
 
-#include "rigs/disk_full_error.h"
-#include "rigs/input_error.h"
+#include "common/disk_full_error.h"
+#include "common/input_error.h"
 
 #include <algorithm>
 #include <iostream>
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
     if (code == 0 || dynamic_cast<const CLI::RuntimeError*>(&e) != nullptr) return code;
     return 2;
   } catch (const hullcap::DiskFullError& e) {
-    // Every file is written whole or not at all (rigs/atomic_file.h): nothing finished is lost.
+    // Every file is written whole or not at all (common/atomic_file.h): nothing finished is lost.
     const std::string said = e.what();
     std::cerr << "hullcap: " << said;
     if (said.find("Free some space") == std::string::npos)

@@ -1,6 +1,8 @@
 # Unit tests mirror the module folders: tests/<module>/<subject>_test.cpp. Code they share with the
 # benchmarks is in tests/support/ (hullcap_test_support, added by the top-level CMakeLists.txt).
+add_subdirectory(common)
 add_subdirectory(rigs)
+add_subdirectory(session)
 add_subdirectory(sim)
 add_subdirectory(capture)
 add_subdirectory(carve)

@@ -3,7 +3,7 @@
 #include "capture/keying/chroma_key.h"
 #include "capture/keying/clean_plate_stats.h"
 #include "capture/keying/key_frame.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <tbb/parallel_for.h>
 

@@ -1,7 +1,7 @@
 #include "capture/keying/camera_model_wire.h"
 
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/input_error.h"
+#include "session/session.h"
 
 #include <nlohmann/json.hpp>
 

@@ -2,11 +2,11 @@
 
 #include "capture/keying/key_frame.h"
 #include "capture/keying/key_preview.h"
-#include "rigs/atomic_file.h"
-#include "rigs/free_space.h"
-#include "rigs/image_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/free_space.h"
+#include "common/image_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>

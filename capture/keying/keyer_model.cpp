@@ -1,6 +1,6 @@
 #include "capture/keying/keyer_model.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <tbb/parallel_for.h>
 

@@ -1,8 +1,8 @@
 #include "capture/keying/keying_report.h"
 
 #include "capture/keying/key_frame.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 
 #include <nlohmann/json.hpp>
 

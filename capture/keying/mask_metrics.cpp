@@ -1,6 +1,6 @@
 #include "capture/keying/mask_metrics.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 namespace hullcap::keying {
 

@@ -2,7 +2,7 @@
 
 #include "icp/point_tree.h"
 #include "icp/segment_icp.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/humanoid.h"
 
 #include <Eigen/Eigenvalues>

@@ -1,9 +1,9 @@
 #include "icp/functional/functional_session.h"
 
 #include "icp/track_session.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>

@@ -9,7 +9,7 @@ import numpy as np
 from .errors import FormatError, read_bytes
 
 MAGIC = b"hullcap-occupancy/1\n"
-MAX_VOXELS = 1 << 30  # as rigs/occupancy_io.cpp: a grid a studio machine can hold
+MAX_VOXELS = 1 << 30  # as session/occupancy_io.cpp: a grid a studio machine can hold
 
 
 class Occupancy:

@@ -4,6 +4,6 @@ find_package(tomlplusplus REQUIRED)
 file(GLOB HULLCAP_CALIBRATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 hullcap_add_module(NAME calibration
   SOURCES ${HULLCAP_CALIBRATION_SOURCES}
-  PUBLIC_DEPS hullcap_rigs Eigen3::Eigen opencv_core
+  PUBLIC_DEPS hullcap_session Eigen3::Eigen opencv_core
   PRIVATE_DEPS TBB::tbb opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs Ceres::ceres
                nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)

@@ -1,6 +1,6 @@
 #include "rigs/calibration/board_detection.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/imgproc.hpp>

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "rigs/calibration/board_detection.h"
-#include "rigs/session.h"
+#include "session/session.h"
 
 #include <functional>
 #include <string>

@@ -1,6 +1,6 @@
 #include "rigs/calibration/bundle_adjustment.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>

@@ -1,7 +1,7 @@
 // The Pose2Sim / Anipose calibration TOML: see rig_interchange.h. Parsed with toml++.
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "rigs/calibration/rig_interchange.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <toml++/toml.h>
 

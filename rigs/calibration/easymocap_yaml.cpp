@@ -1,7 +1,7 @@
 // EasyMocap's intri.yml / extri.yml (OpenCV FileStorage YAML): see rig_interchange.h.
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "rigs/calibration/rig_interchange.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <opencv2/core.hpp>
 

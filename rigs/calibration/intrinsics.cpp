@@ -1,6 +1,6 @@
 #include "rigs/calibration/intrinsics.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>

@@ -1,7 +1,7 @@
 // The CMU Panoptic Studio calibration JSON: see rig_interchange.h.
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "rigs/calibration/rig_interchange.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,7 +1,7 @@
 #include "rigs/calibration/rig_calibration.h"
 
 #include "rigs/calibration/pose_graph.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 
 #include <nlohmann/json.hpp>

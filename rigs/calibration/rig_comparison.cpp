@@ -1,6 +1,6 @@
 #include "rigs/calibration/rig_comparison.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "rigs/calibration/rig_interchange.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 
 #include <Eigen/Dense>

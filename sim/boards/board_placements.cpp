@@ -1,6 +1,6 @@
 #include "sim/boards/board_placements.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "sim/boards/board_renderer.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <opencv2/core.hpp>
 #include <tbb/parallel_for.h>

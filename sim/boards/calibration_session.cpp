@@ -1,8 +1,8 @@
 #include "sim/boards/calibration_session.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
-#include "rigs/session.h"
+#include "session/session.h"
 
 #include <nlohmann/json.hpp>
 

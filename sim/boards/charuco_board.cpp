@@ -1,7 +1,7 @@
 #include "sim/boards/charuco_board.h"
 
 #include "rigs/aruco_dictionary.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/aruco/charuco.hpp>

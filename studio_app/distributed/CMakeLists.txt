@@ -10,7 +10,7 @@ if(HULLCAP_WITH_MPI)
 endif()
 hullcap_add_module(NAME distributed
   SOURCES ${HULLCAP_DISTRIBUTED_SOURCES}
-  PUBLIC_DEPS hullcap_rigs hullcap_keying hullcap_carve hullcap_icp hullcap_skeleton
+  PUBLIC_DEPS hullcap_session hullcap_keying hullcap_carve hullcap_icp hullcap_skeleton
   PRIVATE_DEPS TBB::tbb opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json Threads::Threads)
 if(HULLCAP_WITH_MPI)
   target_link_libraries(hullcap_distributed PRIVATE MPI::MPI_CXX)

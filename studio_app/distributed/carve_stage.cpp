@@ -1,8 +1,8 @@
 #include "studio_app/distributed/carve_stage.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/json_integer.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/json_integer.h"
+#include "common/input_error.h"
 #include "rigs/voxel_grid.h"
 #include "studio_app/distributed/fingerprint.h"
 

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "carve/session_carver.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "studio_app/distributed/frame_task.h"
 
 #include <memory>

@@ -1,8 +1,8 @@
 #include "studio_app/distributed/frame_ledger.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/json_integer.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/json_integer.h"
+#include "common/input_error.h"
 #include "studio_app/distributed/fingerprint.h"
 
 #include <nlohmann/json.hpp>

@@ -1,7 +1,7 @@
 #include "studio_app/distributed/frame_runner.h"
 
-#include "rigs/disk_full_error.h"
-#include "rigs/input_error.h"
+#include "common/disk_full_error.h"
+#include "common/input_error.h"
 #ifdef HULLCAP_HAVE_MPI
 #include "studio_app/distributed/mpi_frame_runner.h"
 #endif

@@ -4,7 +4,7 @@
 //
 // The contract a stage fulfils:
 //   - run(frame) reads the frame's inputs from the (shared) session folder, writes every output of
-//     the frame atomically (rigs/atomic_file.h) and lists them in the outcome. It is called from one
+//     the frame atomically (common/atomic_file.h) and lists them in the outcome. It is called from one
 //     thread per process at a time, may use TBB inside, and must not depend on which other frames
 //     ran in this process (any per-process state is read-only models built before the run).
 //   - fingerprint(frame) names everything the frame's result depends on: the options and the input
@@ -58,7 +58,7 @@ struct FrameTask {
   std::string ledger_dir;  // one completion record per frame, <ledger_dir>/<frame, 6 digits>.json
                            // (frame_ledger.h); empty: no resume, every frame is computed
   // Folders the frames write into. After a run in which every frame is done, the coordinator removes
-  // the temporary files ("<name>.tmp-<pid>", rigs/atomic_file.h) that processes killed mid-write
+  // the temporary files ("<name>.tmp-<pid>", common/atomic_file.h) that processes killed mid-write
   // left there (the ledger folder is always swept). Never run two jobs on the same outputs at once.
   std::vector<std::string> output_dirs;
   std::function<std::string(int frame)> fingerprint;  // optional; empty = "" for every frame

@@ -2,7 +2,7 @@
 
 #include "capture/keying/camera_model_wire.h"
 #include "capture/keying/key_frame.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "studio_app/distributed/fingerprint.h"
 #include "studio_app/distributed/shared_work.h"
 

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "capture/keying/key_session.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "studio_app/distributed/frame_task.h"
 

@@ -1,6 +1,6 @@
 #include "studio_app/distributed/mpi_frame_runner.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "studio_app/distributed/frame_schedule.h"
 #include "studio_app/distributed/thread_limit.h"
 #include "studio_app/distributed/unit_executor.h"

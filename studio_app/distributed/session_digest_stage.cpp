@@ -1,7 +1,7 @@
 #include "studio_app/distributed/session_digest_stage.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "studio_app/distributed/fingerprint.h"
 #include "studio_app/distributed/frame_ledger.h"
 

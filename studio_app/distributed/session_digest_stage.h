@@ -5,7 +5,7 @@
 // simplest real stage for the frame runner: `hullcap batch --stages digest SESSION...`.
 #pragma once
 
-#include "rigs/session.h"
+#include "session/session.h"
 #include "studio_app/distributed/frame_task.h"
 
 #include <memory>

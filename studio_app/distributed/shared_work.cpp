@@ -1,6 +1,6 @@
 #include "studio_app/distributed/shared_work.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #ifdef HULLCAP_HAVE_MPI
 #include "studio_app/distributed/mpi_frame_runner.h"

@@ -1,7 +1,7 @@
 #include "studio_app/distributed/track_stage.h"
 
-#include "rigs/input_error.h"
-#include "rigs/json_integer.h"
+#include "common/input_error.h"
+#include "common/json_integer.h"
 #include "skeleton/template_io.h"
 #include "studio_app/distributed/fingerprint.h"
 

@@ -7,7 +7,7 @@
 #pragma once
 
 #include "icp/track_session.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "studio_app/distributed/frame_task.h"
 
 #include <memory>

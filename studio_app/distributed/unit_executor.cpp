@@ -2,8 +2,8 @@
 
 #include "studio_app/distributed/frame_ledger.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/disk_full_error.h"
+#include "common/atomic_file.h"
+#include "common/disk_full_error.h"
 
 #include <unistd.h>
 

@@ -3,7 +3,7 @@
 add_library(hullcap_export STATIC animation_clip.cpp bvh_writer.cpp motion_tables.cpp
             marker_set.cpp c3d_writer.cpp opensim_writer.cpp motion_filter.cpp)
 target_include_directories(hullcap_export PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hullcap_export PUBLIC hullcap_rigs Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(hullcap_export PUBLIC hullcap_session Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 
 # The rigs of the animation formats (rest pose, joint names, clavicles and toes) and the glTF/GLB
 # (tinygltf) and FBX writers of the rigged avatar (docs/export.md).

@@ -3,7 +3,7 @@
 
 #include "carve/hull_mesh.h"
 #include "carve/mesh_topology.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>

@@ -1,6 +1,6 @@
 #include "studio_app/export/derived_joints.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 namespace hullcap::exporting {
 

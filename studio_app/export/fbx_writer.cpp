@@ -1,7 +1,7 @@
 #include "studio_app/export/fbx_writer.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "studio_app/export/bone_frames.h"
 
 #include <cmath>

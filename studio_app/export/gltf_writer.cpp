@@ -1,8 +1,8 @@
 // The GLB is assembled as a tinygltf::Model and serialised by tinygltf (Debian libtinygltf-dev).
 #include "studio_app/export/gltf_writer.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "studio_app/export/bone_frames.h"
 
 #include <tiny_gltf.h>

@@ -1,6 +1,6 @@
 #include "studio_app/export/joint_names.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <nlohmann/json.hpp>
 

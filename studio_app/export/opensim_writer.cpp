@@ -1,7 +1,7 @@
 #include "studio_app/export/opensim_writer.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 
 #include <algorithm>
 #include <cctype>

@@ -1,6 +1,6 @@
 #include "studio_app/export/rest_pose.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
 #include "studio_app/export/skin_weights.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "studio_app/report/headless_display.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <signal.h>
 #include <sys/stat.h>

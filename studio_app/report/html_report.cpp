@@ -1,6 +1,6 @@
 #include "studio_app/report/html_report.h"
 
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 
 #include <sstream>
 

@@ -1,7 +1,7 @@
 // VTK is confined to this file.
 #include "studio_app/report/scene_renderer.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "studio_app/report/headless_display.h"
 
 #include <vtkActor.h>

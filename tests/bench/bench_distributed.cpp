@@ -9,7 +9,7 @@
 //                              frame that writes one small file, against writing the file directly.
 // Run: build-<x>/tests/bench/bench_distributed   (needs distributed_probe and mpirun; as root the
 // benchmark passes --allow-run-as-root)
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "tests/distributed/probe_task.h"
 

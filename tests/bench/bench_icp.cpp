@@ -16,7 +16,7 @@
 #include "icp/icp_model.h"
 #include "tests/support/pcl_baseline.h"
 #include "icp/track_session.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "skeleton/template_io.h"
 #include "rigs/ring_rig.h"
 #include "sim/studio_renderer.h"

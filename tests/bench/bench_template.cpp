@@ -21,7 +21,7 @@
 #include "sim/performer_corpus.h"
 #include "sim/studio_renderer.h"
 #include "skeleton/humanoid.h"
-#include "skeleton/template_builder.h"
+#include "skeleton/scan/template_builder.h"
 #include "tests/skeleton/scan_truth.h"
 
 #include <benchmark/benchmark.h>

@@ -20,7 +20,7 @@
 #include "tests/support/pcl_baseline.h"
 #include "icp/track_session.h"
 #include "icp/tracking_accuracy.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "skeleton/forward_kinematics.h"
 #include "skeleton/template_io.h"
 #include "tests/bench/icp_bench_support.h"

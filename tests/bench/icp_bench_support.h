@@ -7,8 +7,8 @@
 
 #include "icp/dof_shifting.h"
 #include "icp/point_tree.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "sim/motion.h"
 #include "sim/performer.h"
 #include "skeleton/body_template.h"

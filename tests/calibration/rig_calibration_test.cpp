@@ -5,7 +5,7 @@
 #include "rigs/calibration/rig_comparison.h"
 #include "rigs/ring_rig.h"
 #include "rigs/rig_io.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "sim/boards/calibration_session.h"
 #include "tests/calibration/simulated_views.h"
 

@@ -1,7 +1,7 @@
 // Imports of other tools' calibration files: files in each tool's own layout are read with the right
 // fields and units, and export -> import round trips reproduce the rig.
 #include "rigs/calibration/rig_interchange.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/ring_rig.h"
 
 #include <gtest/gtest.h>

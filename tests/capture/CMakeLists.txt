@@ -1,7 +1,7 @@
 # Capture tests: pure parts (pixel formats, checksums, profiles, frameset assembly, trigger clock),
 # the raw recording (crash replay, full disk), the simulated studio through Aravis fake cameras,
 # GigE Vision on loopback in a private network namespace, and a real SIGKILL of a recorder.
-set(HULLCAP_CAPTURE_TEST_DEPS hullcap_capture hullcap_rigs opencv_core opencv_imgproc)
+set(HULLCAP_CAPTURE_TEST_DEPS hullcap_capture hullcap_session opencv_core opencv_imgproc)
 
 hullcap_add_test(capture_unit_test
   SOURCES pixel_format_test.cpp crc32c_test.cpp capture_profile_test.cpp frameset_assembler_test.cpp

@@ -1,6 +1,6 @@
 #include "capture/capture_profile.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/ring_rig.h"
 
 #include <gtest/gtest.h>

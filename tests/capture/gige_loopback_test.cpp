@@ -6,10 +6,10 @@
 #include "capture/recorder.h"
 #include "capture/recording_convert.h"
 #include "capture/recording_reader.h"
-#include "rigs/session.h"
+#include "session/session.h"
 
 #include "namespace_runner.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "test_rig.h"
 
 #include <gtest/gtest.h>

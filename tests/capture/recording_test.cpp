@@ -3,7 +3,7 @@
 #include "capture/recording_writer.h"
 
 #include "namespace_runner.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "test_rig.h"
 
 #include <gtest/gtest.h>

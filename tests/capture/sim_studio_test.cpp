@@ -7,7 +7,7 @@
 #include "capture/session_playback.h"
 
 #include "rigs/rig_io.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "sim/simulate.h"
 
 #include <gtest/gtest.h>

@@ -6,7 +6,7 @@
 #include "capture/recording_reader.h"
 
 #include "namespace_runner.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/rig_io.h"
 #include "synthetic_frames.h"
 #include "test_rig.h"

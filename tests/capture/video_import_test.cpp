@@ -5,9 +5,9 @@
 // clean plate too short for the keyer, a flash and a full disk.
 #include "capture/video_import.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "sim/simulate.h"
 
 #include <gtest/gtest.h>

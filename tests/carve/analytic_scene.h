@@ -3,7 +3,7 @@
 // with their exact occupancy (voxel centre inside). Test and benchmark data for the carver.
 #pragma once
 
-#include "rigs/occupancy_io.h"
+#include "session/occupancy_io.h"
 #include "rigs/rig.h"
 
 #include <opencv2/core/mat.hpp>

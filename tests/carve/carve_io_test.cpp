@@ -6,9 +6,9 @@
 #include "carve/mesh_topology.h"
 #include "carve/session_carver.h"
 #include "carve/surface_cloud_io.h"
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "session/session.h"
 #include "tests/carve/analytic_scene.h"
 
 #include <gtest/gtest.h>

@@ -3,7 +3,7 @@
 // cameras, too few silhouettes, bad input.
 #include "carve/carve_frameset.h"
 #include "carve/hull_accuracy.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "tests/carve/analytic_scene.h"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // including under strong lens distortion and for cells near the image border.
 #include "carve/silhouette_view.h"
 #include "rigs/ring_rig.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>

@@ -2,7 +2,7 @@
 # The probe stage: a synthetic per-frame task shared by the tests and bench_distributed.
 add_library(hullcap_distributed_probe STATIC probe_task.cpp)
 target_include_directories(hullcap_distributed_probe PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hullcap_distributed_probe PUBLIC hullcap_distributed hullcap_rigs
+target_link_libraries(hullcap_distributed_probe PUBLIC hullcap_distributed hullcap_session
   PRIVATE nlohmann_json::nlohmann_json opencv_core)
 add_executable(distributed_probe distributed_probe.cpp)
 target_link_libraries(distributed_probe PRIVATE hullcap_distributed_probe CLI11::CLI11)
@@ -22,13 +22,13 @@ if(HULLCAP_WITH_MPI)
     HULLCAP_MPIEXEC="${MPIEXEC_EXECUTABLE}" HULLCAP_PROBE="$<TARGET_FILE:distributed_probe>")
   # `hullcap batch` itself under mpirun; the carve stage on analytic silhouettes (tests/carve).
   target_sources(distributed_mpi_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/carve/analytic_scene.cpp)
-  target_link_libraries(distributed_mpi_test PRIVATE hullcap_rigs TBB::tbb opencv_imgcodecs)
+  target_link_libraries(distributed_mpi_test PRIVATE hullcap_session TBB::tbb opencv_imgcodecs)
   target_compile_definitions(distributed_mpi_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
   add_dependencies(distributed_mpi_test hullcap)
 
   # `hullcap key` and `hullcap track` under mpirun, against one process and the library.
   hullcap_add_test(distributed_commands_mpi_test SOURCES commands_mpi_test.cpp
-    DEPS hullcap_keying hullcap_icp hullcap_skeleton hullcap_carve hullcap_rigs hullcap_test_support
+    DEPS hullcap_keying hullcap_icp hullcap_skeleton hullcap_carve hullcap_session hullcap_test_support
          nlohmann_json::nlohmann_json
     LABELS distributed TIMEOUT 120)
   add_dependencies(distributed_commands_mpi_test hullcap)
@@ -37,5 +37,5 @@ if(HULLCAP_WITH_MPI)
 endif()
 # Keyer models built once and shared between ranks: the encoding round trip and the plan it gives.
 hullcap_add_test(distributed_key_models_test SOURCES key_models_test.cpp
-  DEPS hullcap_distributed hullcap_keying hullcap_rigs opencv_core opencv_imgproc opencv_imgcodecs
+  DEPS hullcap_distributed hullcap_keying hullcap_session opencv_core opencv_imgproc opencv_imgcodecs
   LABELS distributed)

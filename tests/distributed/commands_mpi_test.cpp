@@ -6,7 +6,7 @@
 #include "carve/surface_cloud_io.h"
 #include "icp/track_session.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "tests/support/synthetic_body.h"
 #include "skeleton/template_io.h"
 #include "tests/distributed/process_helpers.h"

@@ -1,6 +1,6 @@
 // The distributed path end to end: distributed_probe under `mpirun --oversubscribe -np 3` on this
 // machine, compared byte for byte with one process; a worker rank killed mid-run and the rerun.
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "studio_app/distributed/frame_ledger.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "tests/distributed/probe_task.h"

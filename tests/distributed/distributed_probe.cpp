@@ -2,11 +2,11 @@
 // distributed benchmark. Launch `run` under mpirun to spread the frames over ranks.
 //   distributed_probe make-session DIR [--frames N] [--cameras C] [--first F] [--width W --height H]
 //   distributed_probe run DIR... [--rounds R] [--sleep-ms MS] [--chunk N] [--stats FILE] [--pid-dir DIR] ...
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "tests/distributed/probe_task.h"
 
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 
 #include <CLI/CLI.hpp>
 #include <unistd.h>

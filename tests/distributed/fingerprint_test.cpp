@@ -1,6 +1,6 @@
 #include "studio_app/distributed/fingerprint.h"
 
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "tests/distributed/test_dirs.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 #include "studio_app/distributed/frame_ledger.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "tests/distributed/test_dirs.h"
 
 #include <gtest/gtest.h>

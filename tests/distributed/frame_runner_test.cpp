@@ -2,8 +2,8 @@
 // (distributed_mpi_test.cpp runs the same under mpirun.)
 #include "studio_app/distributed/frame_runner.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "studio_app/distributed/fingerprint.h"
 #include "studio_app/distributed/frame_ledger.h"
 #include "tests/distributed/probe_task.h"

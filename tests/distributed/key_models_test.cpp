@@ -4,9 +4,9 @@
 #include "capture/keying/camera_model_wire.h"
 #include "capture/keying/key_frame.h"
 #include "capture/keying/key_session.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "studio_app/distributed/shared_work.h"
 #include "tests/keying/synthetic_studio.h"
 

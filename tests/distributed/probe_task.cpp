@@ -1,6 +1,6 @@
 #include "tests/distributed/probe_task.h"
 
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "rigs/ring_rig.h"
 #include "studio_app/distributed/fingerprint.h"
 

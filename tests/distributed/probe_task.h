@@ -3,7 +3,7 @@
 // from the session and writes a result file and a record, like a real stage does.
 #pragma once
 
-#include "rigs/session.h"
+#include "session/session.h"
 #include "studio_app/distributed/frame_task.h"
 
 #include <memory>

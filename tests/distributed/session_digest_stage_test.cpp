@@ -1,6 +1,6 @@
 #include "studio_app/distributed/session_digest_stage.h"
 
-#include "rigs/atomic_file.h"
+#include "common/atomic_file.h"
 #include "rigs/ring_rig.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "tests/distributed/test_dirs.h"

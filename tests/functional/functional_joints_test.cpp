@@ -3,7 +3,7 @@
 // simulator's true joint centres; a trial that does not move a joint leaves it.
 #include "carve/hull_surface.h"
 #include "icp/functional/functional_joints.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/humanoid.h"
 #include "tests/skeleton/scan_truth.h"
 

@@ -2,7 +2,7 @@
 // Contract: the file imports or is refused with InputError; nothing else may escape.
 #include "rigs/calibration/rig_interchange.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "tests/fuzz/fuzz_support.h"
 
 #include <cstddef>

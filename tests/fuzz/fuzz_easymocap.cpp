@@ -4,7 +4,7 @@
 // Contract: the files import or are refused with InputError; nothing else may escape.
 #include "rigs/calibration/rig_interchange.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "tests/fuzz/fuzz_support.h"
 
 #include <cstddef>

@@ -3,7 +3,7 @@
 // when it starts like a PNG and as .jpg otherwise.
 // Contract: every outcome is a status (ok, unreadable, wrong size); ReadImageFile documents no
 // exception, so nothing may escape, and a header claiming a huge image must not be decoded.
-#include "rigs/image_file.h"
+#include "common/image_file.h"
 
 #include "tests/fuzz/fuzz_support.h"
 

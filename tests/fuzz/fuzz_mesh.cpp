@@ -3,7 +3,7 @@
 // Contract: the file is read or refused with InputError; nothing else may escape.
 #include "carve/mesh_io.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "tests/fuzz/fuzz_support.h"
 
 #include <cstddef>

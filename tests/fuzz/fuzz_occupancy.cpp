@@ -1,8 +1,8 @@
 // Fuzz target: hull occupancy files (".occ", "hullcap-occupancy/1", ParseOccupancy: LoadOccupancy's bytes).
 // Contract: the bytes parse or are refused with InputError; nothing else may escape.
-#include "rigs/occupancy_io.h"
+#include "session/occupancy_io.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <cstddef>
 #include <cstdint>

@@ -9,7 +9,7 @@
 #include "capture/crc32c.h"
 #include "capture/recording_format.h"
 #include "capture/recording_reader.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "tests/fuzz/fuzz_support.h"
 
 #include <opencv2/core/mat.hpp>

@@ -1,8 +1,8 @@
 // Fuzz target: session.json (ParseSessionInfo).
 // Contract: the text parses or is refused with InputError; nothing else may escape.
-#include "rigs/session.h"
+#include "session/session.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <cstddef>
 #include <cstdint>

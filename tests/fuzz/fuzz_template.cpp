@@ -2,7 +2,7 @@
 // Contract: the text parses or is refused with InputError; nothing else may escape.
 #include "skeleton/template_io.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <cstddef>
 #include <cstdint>

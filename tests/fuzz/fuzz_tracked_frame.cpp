@@ -3,7 +3,7 @@
 // Contract: the text parses or is refused with InputError; nothing else may escape.
 #include "icp/tracking_io.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "tests/support/synthetic_body.h"
 
 #include <cstddef>

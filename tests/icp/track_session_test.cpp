@@ -2,10 +2,10 @@
 
 #include "carve/hull_surface.h"
 #include "carve/surface_cloud_io.h"
-#include "rigs/input_error.h"
-#include "rigs/occupancy_io.h"
+#include "common/input_error.h"
+#include "session/occupancy_io.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "skeleton/forward_kinematics.h"
 #include "tests/support/synthetic_body.h"
 #include "skeleton/template_io.h"

@@ -1,7 +1,7 @@
 #include "icp/tracking_accuracy.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "skeleton/forward_kinematics.h"
 #include "tests/support/synthetic_body.h"
 

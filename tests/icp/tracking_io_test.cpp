@@ -1,6 +1,6 @@
 #include "icp/tracking_io.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/forward_kinematics.h"
 #include "tests/support/synthetic_body.h"
 

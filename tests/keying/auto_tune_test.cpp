@@ -1,7 +1,7 @@
 #include "capture/keying/auto_tune.h"
 
 #include "capture/keying/key_frame.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "tests/keying/synthetic_studio.h"
 
 #include <gtest/gtest.h>

@@ -2,9 +2,9 @@
 // trip, masks and previews on disk, evaluation against the true silhouettes.
 #include "capture/keying/key_frame.h"
 #include "capture/keying/key_session.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "tests/keying/synthetic_studio.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 #include "capture/keying/keyer_options.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "rigs/ring_rig.h"
 #include "rigs/rig_io.h"
 

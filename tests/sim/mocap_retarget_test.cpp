@@ -1,7 +1,7 @@
 #include "sim/mocap_retarget.h"
 #include "sim_test_support.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "sim/joint_limits.h"
 #include "sim/simulate.h"
 

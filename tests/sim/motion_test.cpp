@@ -2,7 +2,7 @@
 #include "sim/motion.h"
 #include "sim_test_support.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The validation corpus and the scan pose as people hold it: the two parts are disjoint and
 // deterministic, every body is valid and spans the stated ranges, and the scan-pose options move
 // the joints they name.
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "sim/motion.h"
 #include "sim/performer.h"
 #include "sim/performer_corpus.h"

@@ -4,7 +4,7 @@
 #include "sim/performer.h"
 #include "sim_test_support.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
 #include "sim/simulate.h"
 #include "sim_test_support.h"
 
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
-#include "rigs/occupancy_io.h"
-#include "rigs/session.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "session/occupancy_io.h"
+#include "session/session.h"
 #include "tests/support/ground_truth_io.h"
 #include "sim/occupancy.h"
 

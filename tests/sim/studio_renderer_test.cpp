@@ -1,4 +1,4 @@
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "sim/motion.h"
 #include "sim/studio_renderer.h"
 #include "sim_test_support.h"

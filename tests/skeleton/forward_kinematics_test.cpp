@@ -1,4 +1,4 @@
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/body_pose.h"
 #include "skeleton/forward_kinematics.h"
 #include "skeleton/joint_rotation.h"

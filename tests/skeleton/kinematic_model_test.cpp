@@ -1,4 +1,4 @@
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/humanoid.h"
 #include "skeleton/kinematic_model.h"
 #include "tests/support/synthetic_body.h"

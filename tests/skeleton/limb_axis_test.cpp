@@ -1,7 +1,7 @@
 // The 3D limb axis on voxel capsules (independent of the simulator): a "trunk" block with a limb
 // attached, straight or bent at a known corner in any direction; the geodesic centreline reaches
 // the limb's tip, the bend is found where the two capsules meet and at their angle.
-#include "skeleton/limb_axis.h"
+#include "skeleton/scan/limb_axis.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // The scan checks and the frontal silhouette features on a voxel stick figure made of capsules
 // (independent of the simulator): a good A-pose, and each bad scan the builder must name.
-#include "rigs/input_error.h"
-#include "skeleton/scan_body.h"
-#include "skeleton/scan_view.h"
-#include "skeleton/silhouette_features.h"
+#include "common/input_error.h"
+#include "skeleton/scan/scan_body.h"
+#include "skeleton/scan/scan_view.h"
+#include "skeleton/scan/silhouette_features.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>

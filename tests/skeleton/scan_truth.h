@@ -3,13 +3,13 @@
 // (joint centres, bone lengths, per-point segment labels). Header-only test support.
 #pragma once
 
-#include "rigs/occupancy_io.h"
+#include "session/occupancy_io.h"
 #include "rigs/rig.h"
 #include "sim/motion.h"
 #include "sim/occupancy.h"
 #include "sim/performer.h"
 #include "skeleton/humanoid.h"
-#include "skeleton/template_builder.h"
+#include "skeleton/scan/template_builder.h"
 
 #include <Eigen/Core>
 

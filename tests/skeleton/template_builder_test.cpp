@@ -1,9 +1,9 @@
 // The template builder on simulated performers: accuracy of joints, bones and segments against the
 // simulator's ground truth, the template file round trip, and every bad scan named.
 #include "carve/hull_surface.h"
-#include "rigs/input_error.h"
-#include "skeleton/scan_picture.h"
-#include "skeleton/template_builder.h"
+#include "common/input_error.h"
+#include "skeleton/scan/scan_picture.h"
+#include "skeleton/scan/template_builder.h"
 #include "skeleton/template_io.h"
 #include "sim/performer_corpus.h"
 #include "tests/skeleton/scan_truth.h"

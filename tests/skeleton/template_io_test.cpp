@@ -1,5 +1,5 @@
-#include "rigs/atomic_file.h"
-#include "rigs/input_error.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
 #include "tests/support/synthetic_body.h"
 #include "skeleton/template_io.h"
 

@@ -3,7 +3,7 @@
 // tracked), checked against the poses that were written.
 #include "icp/tracking_io.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "skeleton/forward_kinematics.h"
 #include "tests/support/synthetic_body.h"
 #include "skeleton/template_io.h"

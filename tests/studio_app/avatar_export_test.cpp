@@ -6,7 +6,7 @@
 // renders the pictures of docs/retargeting.md.
 #include "icp/tracking_io.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "skeleton/forward_kinematics.h"
 #include "tests/support/synthetic_body.h"
 #include "skeleton/template_io.h"

@@ -4,7 +4,7 @@
 // failed, frame 39 never tracked.
 #include "icp/tracking_io.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "skeleton/forward_kinematics.h"
 #include "tests/support/synthetic_body.h"
 #include "skeleton/template_io.h"

@@ -8,7 +8,7 @@
 #include "studio_app/export/marker_set.h"
 #include "studio_app/export/motion_filter.h"
 #include "studio_app/export/opensim_writer.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <gtest/gtest.h>
 

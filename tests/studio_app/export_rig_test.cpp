@@ -2,7 +2,7 @@
 // clavicles and toes, rest poses, smooth skin weights and the decimated avatar surface, on the
 // synthetic 17-joint body in random poses.
 #include "carve/mesh_topology.h"
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/forward_kinematics.h"
 #include "tests/support/synthetic_body.h"
 #include "studio_app/export/avatar_mesh.h"

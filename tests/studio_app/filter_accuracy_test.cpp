@@ -10,7 +10,7 @@
 #include "icp/track_session.h"
 #include "icp/tracking_accuracy.h"
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "sim/occupancy.h"
 #include "sim/simulate.h"
 #include "skeleton/template_io.h"

@@ -8,7 +8,7 @@
 // Then `hullcap export-video` (grid, per camera, turntable) is decoded: frame count and size, the
 // silhouette tint, and the skeleton's colour at the tracked joints (none before tracking).
 #include "rigs/ring_rig.h"
-#include "rigs/session.h"
+#include "session/session.h"
 #include "sim/simulate.h"
 
 #include "command_run.h"

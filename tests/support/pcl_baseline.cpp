@@ -1,6 +1,6 @@
 #include "tests/support/pcl_baseline.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 
 #include <pcl/console/print.h>
 #include <pcl/point_cloud.h>

@@ -1,6 +1,6 @@
 #include "tests/support/synthetic_body.h"
 
-#include "rigs/input_error.h"
+#include "common/input_error.h"
 #include "skeleton/forward_kinematics.h"
 
 #include <algorithm>
