@@ -14,9 +14,6 @@
 namespace hullcap::keying {
 
 namespace {
-const char* const kFlagNameTable[] = {"missing", "wrong_size", "empty", "all_foreground", "dark", "", "", "",
-                                      "chroma_only", "touches_border"};
-constexpr int kFlagNameCount = int(sizeof(kFlagNameTable) / sizeof(kFlagNameTable[0]));
 
 // The constants of rules (b) and (c) in the kernel's fixed-point units (see keyer_model.h).
 struct KernelConstants {
@@ -86,19 +83,6 @@ std::string Percent(double f) {
   return buf;
 }
 }  // namespace
-
-std::vector<std::string> FlagNames(std::uint32_t flags) {
-  std::vector<std::string> out;
-  for (int i = 0; i < kFlagNameCount; ++i)
-    if ((flags >> i) & 1u && kFlagNameTable[i][0]) out.push_back(kFlagNameTable[i]);
-  return out;
-}
-
-std::uint32_t ParseFlagName(const std::string& name) {
-  for (int i = 0; i < kFlagNameCount; ++i)
-    if (kFlagNameTable[i][0] && name == kFlagNameTable[i]) return 1u << i;
-  return 0;
-}
 
 std::uint64_t KeyRows(const KeyerModel& model, const cv::Mat& image, int y0, int y1, cv::Mat* raw) {
   const int width = model.width();

@@ -6,6 +6,7 @@
 
 #include "capture/keying/keyer_model.h"
 #include "capture/keying/mask_cleanup.h"
+#include "session/silhouette_flags.h"
 
 #include <opencv2/core/mat.hpp>
 
@@ -15,21 +16,19 @@
 
 namespace hullcap::keying {
 
-// Bit flags of one keyed frame. The first group makes a silhouette unusable for carving.
-enum KeyFlag : std::uint32_t {
-  kFlagMissing = 1u << 0,        // no image (missing, unreadable or truncated file)
-  kFlagWrongSize = 1u << 1,      // image size or type differs from the camera's
-  kFlagEmpty = 1u << 2,          // (almost) no foreground: nobody in view?
-  kFlagAllForeground = 1u << 3,  // most of the view is foreground: lens covered, someone in front?
-  kFlagDark = 1u << 4,           // the frame is far darker than the clean plate: lights off, lens cap?
-  // Informational:
-  kFlagChromaOnly = 1u << 8,     // keyed without a clean plate
-  kFlagTouchesBorder = 1u << 9,  // the silhouette reaches the image border (performer cut off)
-};
-constexpr std::uint32_t kUnusableFlags = kFlagMissing | kFlagWrongSize | kFlagEmpty | kFlagAllForeground | kFlagDark;
-// Flag names as written to keying.json ("missing", "wrong_size", ...), in bit order.
-std::vector<std::string> FlagNames(std::uint32_t flags);
-std::uint32_t ParseFlagName(const std::string& name);  // 0 when unknown
+// The silhouette flags (kFlagMissing, ..., kUnusableFlags, FlagNames) are the session format's
+// (session/silhouette_flags.h): the keyer writes them, the carver respects them.
+using hullcap::FlagNames;
+using hullcap::kUnusableFlags;
+using hullcap::ParseFlagName;
+using KeyFlag = hullcap::SilhouetteFlag;
+using hullcap::kFlagAllForeground;
+using hullcap::kFlagChromaOnly;
+using hullcap::kFlagDark;
+using hullcap::kFlagEmpty;
+using hullcap::kFlagMissing;
+using hullcap::kFlagTouchesBorder;
+using hullcap::kFlagWrongSize;
 
 struct KeyResult {
   cv::Mat mask;                     // CV_8UC1, 255 = foreground; empty for missing / wrong-size frames
