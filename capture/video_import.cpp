@@ -3,6 +3,7 @@
 #include "capture/keying/keyer_options.h"
 #include "common/free_space.h"
 #include "common/input_error.h"
+#include "session/session_layout.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -689,10 +690,8 @@ VideoImportResult ImportVideos(const Rig& rig, const VideoImportOptions& options
     // A cut file's last frame may be half decoded (from a partial packet): removed and flagged.
     if (r.Truncated() && last_written[std::size_t(c)] >= 0) {
       const int f = last_written[std::size_t(c)];
-      char name[32];
-      std::snprintf(name, sizeof name, "%06d.png", f);
       std::error_code ec;
-      fs::remove(fs::path(options.out_dir) / "frames" / ci.camera / name, ec);
+      fs::remove(SessionLayout(options.out_dir).FramePath(ci.camera, f, "png"), ec);
       --ci.frames_written;
       missing[std::size_t(c)][f] = "the last frame before the cut in '" + r.file() + "' (possibly damaged, removed)";
     }

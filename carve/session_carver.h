@@ -9,6 +9,7 @@
 #include "carve/carve_options.h"
 #include "carve/carve_result.h"
 #include "carve/hull_accuracy.h"
+#include "rigs/voxel_grid.h"
 
 #include <functional>
 #include <memory>
@@ -52,37 +53,25 @@ struct SessionCarveResult {
   std::string Summary() const;  // a few lines: frames, flagged, volumes, suspects, truth figures
 };
 
-// Throws InputError for an unreadable session or bad options; per-frame problems are flagged.
-// progress(done, total) after each frame.
+// The whole session in this process (the carve stage, carve_stage.h, frame after frame, carve.json
+// rewritten every 10 frames so that a crash keeps what was done). Throws InputError for an
+// unreadable session or bad options; per-frame problems are flagged. progress(done, total) after
+// each frame. The records keep every figure (the hulls themselves are released).
 SessionCarveResult CarveSession(const std::string& session_dir, const SessionCarveOptions& options,
                                 const std::function<void(int, int)>& progress = nullptr);
 
 // The options as JSON text (written as carve_options.json).
 std::string CarveOptionsToJson(const SessionCarveOptions& options);
 
-// The same work in parts, for a runner that spreads the frames over processes (docs/distributed.md):
-// CarveSession is PlanCarveSession, CarveSessionFrame per frame and WriteCarveIndex.
-struct CarveSessionModels;  // the rig, the voxel grid and the keyer's flags (session_carver.cpp)
-struct CarveSessionPlan {
-  std::string session_dir;     // as given
-  std::string out_dir;         // options.out_dir or <session>/hulls
-  SessionCarveOptions options;
-  int first_frame = 0, end_frame = 0;  // frames [first_frame, end_frame)
-  std::shared_ptr<const CarveSessionModels> models;
-};
-// Reads the session, its rig and silhouettes/keying.json. Throws InputError for an unreadable
-// session or keying.json, bad options, no silhouettes/ folder, or a first frame outside the session.
-// Creates the output folder (writes no file).
-CarveSessionPlan PlanCarveSession(const std::string& session_dir, const SessionCarveOptions& options);
+// A frame's entry of carve.json (its record for the frame runner: deterministic apart from the
+// carve_ms/surface_ms/mesh_ms timings), and the figures read back from one (the hull itself is not in
+// it). FromJson throws InputError naming `source`.
+std::string FrameCarveRecordJson(const FrameCarveRecord& record);
+FrameCarveRecord FrameCarveRecordFromJson(const std::string& json_text, const std::string& source);
 
-// One frame: reads its silhouettes, carves, writes its hull files (atomically) and lists them in
-// *files; compares with the ground truth when present. The record keeps the figures (the occupancy,
-// surface and mesh are released); *entry_json (optional) receives the frame's entry of carve.json.
-FrameCarveRecord CarveSessionFrame(const CarveSessionPlan& plan, int frame, std::vector<std::string>* files = nullptr,
-                                   std::string* entry_json = nullptr);
-
-// <out>/carve.json from the frames' entries (CarveSessionFrame's entry_json) in frame order.
-void WriteCarveIndex(const CarveSessionPlan& plan, const std::vector<std::string>& entries, int frames_carved,
-                     int frames_flagged, bool complete);
+// Writes carve.json ("hullcap-hulls/1") at `path` from the frames' entries in frame order.
+void WriteCarveIndexFile(const std::string& path, const std::string& session_dir, const SessionCarveOptions& options,
+                         const VoxelGrid& grid, const std::vector<std::string>& entries, int frames_carved,
+                         int frames_flagged, bool complete);
 
 }  // namespace hullcap

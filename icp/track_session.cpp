@@ -1,11 +1,14 @@
 #include "icp/track_session.h"
 
+#include "icp/track_stage.h"
+
 #include "carve/hull_surface.h"
 #include "carve/surface_cloud_io.h"
 #include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "session/occupancy_io.h"
 #include "session/session.h"
+#include "session/session_layout.h"
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>
@@ -24,24 +27,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string Index6(int i) {
-  char b[16];
-  std::snprintf(b, sizeof b, "%06d", i);
-  return b;
-}
-
 std::string HullDir(const std::string& session_dir, const TrackOptions& o) {
-  return o.hull_dir.empty() ? (fs::path(session_dir) / "hulls").string() : o.hull_dir;
+  return o.hull_dir.empty() ? SessionLayout(session_dir).HullsDir() : o.hull_dir;
 }
 std::string OutDir(const std::string& session_dir, const TrackOptions& o) {
-  return o.out_dir.empty() ? (fs::path(session_dir) / "tracking").string() : o.out_dir;
-}
-
-std::string Relative(const std::string& path, const std::string& base) {
-  std::error_code ec;
-  const fs::path rel = fs::relative(path, base, ec);
-  if (ec || rel.empty() || rel.string().rfind("..", 0) == 0) return path;
-  return rel.string();
+  return o.out_dir.empty() ? SessionLayout(session_dir).TrackingDir() : o.out_dir;
 }
 
 nlohmann::json ScheduleJson(const IcpSchedule& s) {
@@ -116,8 +106,8 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
 
 bool LoadHullSurface(const std::string& hull_dir, int frame, std::vector<Eigen::Vector3f>* points,
                      std::vector<Eigen::Vector3f>* normals, std::string* file, std::string* why) {
-  const std::string ply = (fs::path(hull_dir) / (Index6(frame) + "_surface.ply")).string();
-  const std::string occ = (fs::path(hull_dir) / (Index6(frame) + ".occ")).string();
+  const std::string ply = HullFiles(hull_dir).Surface(frame);
+  const std::string occ = HullFiles(hull_dir).Occupancy(frame);
   std::string problems;
   if (fs::exists(ply)) {
     try {
@@ -144,29 +134,6 @@ bool LoadHullSurface(const std::string& hull_dir, int frame, std::vector<Eigen::
   *why = problems.empty() ? "frame " + std::to_string(frame) + " has no hull (neither " + ply + " nor " + occ + ")"
                           : "frame " + std::to_string(frame) + ": " + problems;
   return false;
-}
-
-TrackedFrame TrackFrame(const IcpModel& model, const std::string& session_dir, int frame, const TrackOptions& options,
-                        const BodyPose* start) {
-  TrackedFrame t;
-  t.frame = frame;
-  std::vector<Eigen::Vector3f> points, normals;
-  std::string file, why;
-  const KinematicModel& km = model.kinematics();
-  if (LoadHullSurface(HullDir(session_dir, options), frame, &points, &normals, &file, &why)) {
-    t.hull = Relative(file, session_dir);
-    t.fit = FitFrame(model, points, normals, options.fit, start);
-  } else {
-    t.fit.status = FitStatus::kFailed;
-    t.fit.reason = why;
-    t.fit.pose = NeutralPose(km);
-    t.fit.segments.resize(km.JointCount());
-  }
-  const std::string out = OutDir(session_dir, options);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  SaveTrackedFrame(km, t, (fs::path(out) / (Index6(frame) + ".json")).string());
-  return t;
 }
 
 std::string TrackSessionResult::Summary() const {
@@ -207,22 +174,16 @@ TrackSessionResult TrackSession(const std::string& session_dir, const std::strin
   const std::string problem = options.Check();
   if (!problem.empty()) throw InputError("track options: " + problem);
   const auto t0 = std::chrono::steady_clock::now();
-  const Session session = Session::Open(session_dir);
-  const BodyTemplate body = LoadTemplate(template_path);
-  const IcpModel model = IcpModel::Prepare(body, options.model);
-  const int first = options.first_frame < 0 ? session.first_frame() : options.first_frame;
-  const int end = options.frame_count < 0 ? session.end_frame() : std::min(session.end_frame(), first + options.frame_count);
-  if (first < session.first_frame() || first >= session.end_frame())
-    throw InputError("track: first frame " + std::to_string(first) + " is outside the session's frames " +
-                     std::to_string(session.first_frame()) + ".." + std::to_string(session.end_frame() - 1) + ".");
-  const int n = end - first;
+  const TrackStage stage(std::make_shared<const Session>(Session::Open(session_dir)), template_path, options);
+  const std::vector<int>& frames = stage.frames();
+  const int n = int(frames.size());
   TrackSessionResult result;
-  result.out_dir = OutDir(session_dir, options);
+  result.out_dir = stage.out_dir();
   std::error_code ec;
   fs::create_directories(result.out_dir, ec);
   if (ec) throw InputError("track: cannot create " + result.out_dir + " (" + ec.message() + ").");
-  WriteFileAtomically((fs::path(result.out_dir) / "track_options.json").string(), TrackOptionsToJson(options));
-  result.frames.resize(n);
+  WriteFileAtomically(TrackingFiles(result.out_dir).Options(), TrackOptionsToJson(options));
+  result.frames.resize(std::size_t(n));
   std::atomic<int> done{0};
   std::mutex progress_mutex;
   auto report = [&] {
@@ -232,18 +193,18 @@ TrackSessionResult TrackSession(const std::string& session_dir, const std::strin
       progress(d, n);
     }
   };
+  auto track = [&](int i, const BodyPose* start) {
+    result.frames[std::size_t(i)] = stage.Track(stage.ReadHull(frames[std::size_t(i)]), start);
+    stage.WritePose(result.frames[std::size_t(i)]);
+    report();
+  };
   if (options.from_previous) {
     for (int i = 0; i < n; ++i) {
-      const TrackedFrame* prev = i > 0 ? &result.frames[i - 1] : nullptr;
-      const BodyPose* start = prev && prev->fit.status == FitStatus::kOk ? &prev->fit.pose : nullptr;
-      result.frames[i] = TrackFrame(model, session_dir, first + i, options, start);
-      report();
+      const TrackedFrame* prev = i > 0 ? &result.frames[std::size_t(i - 1)] : nullptr;
+      track(i, prev && prev->fit.status == FitStatus::kOk ? &prev->fit.pose : nullptr);
     }
   } else {
-    tbb::parallel_for(0, n, [&](int i) {
-      result.frames[i] = TrackFrame(model, session_dir, first + i, options);
-      report();
-    });
+    tbb::parallel_for(0, n, [&](int i) { track(i, nullptr); });
   }
   for (const TrackedFrame& t : result.frames) {
     result.ok += t.fit.status == FitStatus::kOk;
@@ -252,8 +213,7 @@ TrackSessionResult TrackSession(const std::string& session_dir, const std::strin
     result.missing_hulls += t.hull.empty();
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  WriteTrackSummary(model.kinematics(), result.frames, session_dir, template_path, body.provenance, session.info().fps,
-                    options, result.seconds);
+  stage.WriteSummary(result.frames, result.seconds);
   return result;
 }
 
@@ -272,7 +232,7 @@ void WriteTrackSummary(const KinematicModel& model, const std::vector<TrackedFra
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError("track: cannot create " + out + " (" + ec.message() + ").");
-  WriteFileAtomically((fs::path(out) / "track_options.json").string(), TrackOptionsToJson(options));
+  WriteFileAtomically(TrackingFiles(out).Options(), TrackOptionsToJson(options));
   TrackingRunInfo info;
   info.session = session_dir;
   info.template_path = template_path;

@@ -1,7 +1,7 @@
 // Tracking a performance session: per frame, the hull's surface points (written by `hullcap carve`)
 // are fitted with the hierarchical ICP against the body template, and the pose is written to
 // <session>/tracking/<frame, 6 digits>.json; then the summary (tracking_io.h). Frames are independent
-// by default and run in parallel; TrackFrame is the per-frame unit a distributed runner calls.
+// by default and run in parallel; the track stage (track_stage.h) is the per-frame unit every runner calls.
 #pragma once
 
 #include "icp/hierarchical_icp.h"
@@ -33,11 +33,6 @@ struct TrackOptions {
 bool LoadHullSurface(const std::string& hull_dir, int frame, std::vector<Eigen::Vector3f>* points,
                      std::vector<Eigen::Vector3f>* normals, std::string* file, std::string* why);
 
-// One frame: read its hull, fit (from `start` if given), write its pose file into out_dir (atomically).
-// A missing or unreadable hull is a failed frame with the reason, not an exception.
-TrackedFrame TrackFrame(const IcpModel& model, const std::string& session_dir, int frame,
-                        const TrackOptions& options, const BodyPose* start = nullptr);
-
 struct TrackSessionResult {
   std::string out_dir;
   std::vector<TrackedFrame> frames;  // in frame order
@@ -46,8 +41,9 @@ struct TrackSessionResult {
   std::string Summary() const;  // a few lines: counts, time per frame, figures, the flagged frames
 };
 
-// Tracks the session's frames and writes every pose file, the summary files and track_options.json.
-// Throws InputError for an unreadable session or template, or bad options. progress(done, total).
+// Tracks the session's frames in this process (the track stage, track_stage.h: frames in parallel, or
+// in order from the previous pose with from_previous) and writes every pose file, the summary files
+// and track_options.json. Throws InputError for an unreadable session or template, or bad options. progress(done, total).
 TrackSessionResult TrackSession(const std::string& session_dir, const std::string& template_path,
                                 const TrackOptions& options,
                                 const std::function<void(int, int)>& progress = nullptr);

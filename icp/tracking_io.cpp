@@ -2,6 +2,8 @@
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
+#include "common/json_integer.h"
+#include "session/session_layout.h"
 #include "skeleton/forward_kinematics.h"
 
 #include <nlohmann/json.hpp>
@@ -33,6 +35,11 @@ FitStatus ParseStatus(const std::string& s, const std::string& source) {
   throw InputError(source + ": field 'status' is '" + s + "', expected ok, poor or failed.");
 }
 
+FitStatus ParseFitStatus(const std::string& text, const std::string& source) {
+  for (FitStatus s : {FitStatus::kOk, FitStatus::kPoor, FitStatus::kFailed})
+    if (text == ToString(s)) return s;
+  throw InputError(source + ": unknown fit status '" + text + "'");
+}
 }  // namespace
 
 std::string TrackedFrameToJson(const KinematicModel& model, const TrackedFrame& t) {
@@ -187,8 +194,7 @@ void WriteTrackingSummary(const KinematicModel& model, const std::vector<Tracked
     ok += f.status == FitStatus::kOk;
     poor += f.status == FitStatus::kPoor;
     failed += f.status == FitStatus::kFailed;
-    char name[32];
-    std::snprintf(name, sizeof name, "%06d.json", t.frame);
+    const std::string name = FrameName(t.frame) + ".json";
     list.push_back({{"frame", t.frame},
                     {"status", ToString(f.status)},
                     {"reason", f.reason},
@@ -217,6 +223,68 @@ void WriteTrackingSummary(const KinematicModel& model, const std::vector<Tracked
   WriteFileAtomically((std::filesystem::path(dir) / "tracking.json").string(), j.dump(1) + "\n");
   WriteFileAtomically((std::filesystem::path(dir) / "joints.csv").string(), jcsv.str());
   WriteFileAtomically((std::filesystem::path(dir) / "angles.csv").string(), acsv.str());
+}
+
+// Doubles are printed as the shortest text that reads back to the same value, so the record is exact.
+std::string TrackedFrameRecordJson(const TrackedFrame& t) {
+  const FrameFit& f = t.fit;
+  json j;
+  j["frame"] = t.frame;
+  j["hull"] = t.hull;
+  j["status"] = ToString(f.status);
+  j["reason"] = f.reason;
+  j["inlier_ratio"] = f.inlier_ratio;
+  j["residual_rms"] = f.residual_rms;
+  j["data_explained"] = f.data_explained;
+  j["root_candidates"] = f.root_candidates;
+  j["hypotheses"] = f.hypotheses;
+  j["recovered"] = f.recovered;
+  j["from_start_pose"] = f.from_start_pose;
+  const Eigen::Vector3d& r = f.pose.root_position;
+  j["root_position"] = {r.x(), r.y(), r.z()};
+  json angles = json::array();
+  for (const Eigen::Vector3d& a : f.pose.angles) angles.push_back({a[0], a[1], a[2]});
+  j["angles"] = angles;
+  json world = json::array();
+  for (const Eigen::Isometry3d& w : f.world_from_joint) {
+    json m = json::array();
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 4; ++col) m.push_back(w.matrix()(row, col));
+    world.push_back(m);
+  }
+  j["world_from_joint"] = world;
+  return j.dump();
+}
+
+TrackedFrame TrackedFrameFromRecord(const std::string& json_text, const std::string& source) {
+  TrackedFrame t;
+  try {
+    const json j = json::parse(json_text);
+    t.frame = JsonInteger<int>(j.at("frame"), source + ": field 'frame'");
+    t.hull = j.at("hull").get<std::string>();
+    FrameFit& f = t.fit;
+    f.status = ParseFitStatus(j.at("status").get<std::string>(), source);
+    f.reason = j.at("reason").get<std::string>();
+    f.inlier_ratio = j.at("inlier_ratio").get<double>();
+    f.residual_rms = j.at("residual_rms").get<double>();
+    f.data_explained = j.at("data_explained").get<double>();
+    f.root_candidates = JsonInteger<int>(j.at("root_candidates"), source + ": field 'root_candidates'");
+    f.hypotheses = JsonInteger<int>(j.at("hypotheses"), source + ": field 'hypotheses'");
+    f.recovered = j.at("recovered").get<bool>();
+    f.from_start_pose = j.at("from_start_pose").get<bool>();
+    const json& r = j.at("root_position");
+    f.pose.root_position = {r.at(0).get<double>(), r.at(1).get<double>(), r.at(2).get<double>()};
+    for (const json& a : j.at("angles")) f.pose.angles.emplace_back(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>());
+    for (const json& m : j.at("world_from_joint")) {
+      Eigen::Isometry3d w = Eigen::Isometry3d::Identity();
+      for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 4; ++col) w.matrix()(row, col) = m.at(std::size_t(4 * row + col)).get<double>();
+      f.world_from_joint.push_back(w);
+    }
+  } catch (const json::exception& e) {
+    throw InputError(source + ": not a tracked frame record (" + e.what() + ")");
+  }
+  return t;
 }
 
 }  // namespace hullcap

@@ -29,6 +29,13 @@ void SaveTrackedFrame(const KinematicModel& model, const TrackedFrame& frame, co
 TrackedFrame ParseTrackedFrame(const KinematicModel& model, const std::string& json_text, const std::string& source);
 TrackedFrame LoadTrackedFrame(const KinematicModel& model, const std::string& path);
 
+// The frame's record for the frame runner and resume (session/frame_stage.h): every field of the fit
+// that the summary uses, doubles as the shortest text that reads back to the same value, so that a
+// resumed run writes the same summary as an uninterrupted one. (The pose file above is the rounded,
+// documented exchange form.) FromRecord throws InputError naming `source`.
+std::string TrackedFrameRecordJson(const TrackedFrame& frame);
+TrackedFrame TrackedFrameFromRecord(const std::string& json_text, const std::string& source);
+
 // What the summary records about the run.
 struct TrackingRunInfo {
   std::string session;         // session folder

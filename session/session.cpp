@@ -5,6 +5,7 @@
 #include "common/image_file.h"
 #include "common/input_error.h"
 #include "rigs/rig_io.h"
+#include "session/session_layout.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -20,11 +21,6 @@ namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
 
 namespace {
-std::string Index6(int i) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%06d", i);
-  return buf;
-}
 }  // namespace
 
 std::string ToString(SessionKind kind) {
@@ -136,7 +132,7 @@ Session Session::Open(const std::string& dir) {
   const std::string ext = "." + s.info_.image_format;
   for (const Camera& cam : s.rig_.cameras) {
     std::error_code ec;
-    const fs::path folder = fs::path(dir) / "frames" / cam.name;
+    const fs::path folder = SessionLayout(dir).FramesDir(cam.name);
     if (!fs::is_directory(folder, ec)) continue;
     for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
       const std::string name = e.path().filename().string();
@@ -159,13 +155,11 @@ Session Session::Open(const std::string& dir) {
 }
 
 std::string Session::FramePath(int camera, int frame) const {
-  return (fs::path(dir_) / "frames" / rig_.cameras.at(camera).name / (Index6(frame) + "." + info_.image_format))
-      .string();
+  return SessionLayout(dir_).FramePath(rig_.cameras.at(camera).name, frame, info_.image_format);
 }
 
 std::string Session::CleanPlatePath(int camera, int k) const {
-  return (fs::path(dir_) / "clean_plate" / rig_.cameras.at(camera).name / (Index6(k) + "." + info_.image_format))
-      .string();
+  return SessionLayout(dir_).CleanPlatePath(rig_.cameras.at(camera).name, k, info_.image_format);
 }
 
 int Session::CleanPlateCount(int camera) const {
@@ -200,7 +194,7 @@ SessionCheck Session::Check(const SessionCheckOptions& options) const {
   check.frames_expected = rig_.CameraCount() * info_.frame_count;
   for (int c = 0; c < rig_.CameraCount(); ++c) {
     const std::string& name = rig_.cameras[c].name;
-    if (info_.frame_count > 0 && !fs::is_directory(fs::path(dir_) / "frames" / name))
+    if (info_.frame_count > 0 && !fs::is_directory(SessionLayout(dir_).FramesDir(name)))
       check.warnings.push_back("camera " + name + " has no frames/" + name + " folder");
     for (int f = first_frame(); f < end_frame(); ++f) {
       const std::string path = FramePath(c, f);
@@ -264,16 +258,11 @@ void SessionWriter::WriteImage(const std::string& path, const cv::Mat& bgr) {
 }
 
 void SessionWriter::WriteFrame(int camera, int frame, const cv::Mat& bgr) {
-  WriteImage((fs::path(dir_) / "frames" / rig_.cameras.at(camera).name / (Index6(frame) + "." + info_.image_format))
-                 .string(),
-             bgr);
+  WriteImage(SessionLayout(dir_).FramePath(rig_.cameras.at(camera).name, frame, info_.image_format), bgr);
 }
 
 void SessionWriter::WriteCleanPlate(int camera, int k, const cv::Mat& bgr) {
-  WriteImage(
-      (fs::path(dir_) / "clean_plate" / rig_.cameras.at(camera).name / (Index6(k) + "." + info_.image_format))
-          .string(),
-      bgr);
+  WriteImage(SessionLayout(dir_).CleanPlatePath(rig_.cameras.at(camera).name, k, info_.image_format), bgr);
 }
 
 void SessionWriter::WriteExtraFile(const std::string& relative_path, const std::string& contents) {

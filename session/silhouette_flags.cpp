@@ -1,4 +1,5 @@
 #include "session/silhouette_flags.h"
+#include "session/silhouette_set.h"
 
 namespace hullcap {
 namespace {
@@ -18,6 +19,14 @@ std::uint32_t ParseFlagName(const std::string& name) {
   for (int i = 0; i < kFlagNameCount; ++i)
     if (kFlagNameTable[i][0] && name == kFlagNameTable[i]) return 1u << i;
   return 0;
+}
+
+std::string KeyerFlagReason(std::uint32_t flags, const std::string& warning) {
+  std::string why;
+  for (const std::string& name : FlagNames(flags & kUnusableFlags)) why += (why.empty() ? "" : ", ") + name;
+  if (why.empty()) return why;
+  if (!warning.empty()) why += " (" + warning + ")";
+  return "flagged by the keyer: " + why;
 }
 
 }  // namespace hullcap

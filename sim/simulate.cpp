@@ -6,6 +6,7 @@
 #include "session/occupancy_io.h"
 #include "session/session.h"
 #include "rigs/voxel_grid.h"
+#include "session/session_layout.h"
 #include "sim/closed_surface.h"
 #include "sim/counter_rng.h"
 #include "sim/mocap_retarget.h"
@@ -39,12 +40,6 @@ std::string SimulateOptions::Check() const {
 }
 
 namespace {
-
-std::string Index6(int i) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%06d", i);
-  return buf;
-}
 
 std::uint64_t FrameSeed(std::uint64_t seed, int frame) { return HashCombine(seed, std::uint64_t(frame)); }
 std::uint64_t CleanPlateSeed(std::uint64_t seed, int k) {
@@ -97,14 +92,14 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
   }
   SessionWriter writer(o.out_dir, info, o.rig);
   const fs::path dir(o.out_dir);
-  const fs::path truth_dir = dir / "ground_truth";
+  const SessionLayout layout(dir.string());
   // Folders first, so parallel writers never race to create them.
   for (const Camera& c : o.rig.cameras) {
-    MakeDirs(dir / "frames" / c.name);
-    if (o.clean_plate_frames > 0) MakeDirs(dir / "clean_plate" / c.name);
-    if (o.write_true_silhouettes) MakeDirs(truth_dir / "silhouettes" / c.name);
+    MakeDirs(layout.FramesDir(c.name));
+    if (o.clean_plate_frames > 0) MakeDirs(layout.CleanPlateDir(c.name));
+    if (o.write_true_silhouettes) MakeDirs(fs::path(layout.TruthSilhouettesDir()) / c.name);
   }
-  if (o.truth_voxel_size > 0) MakeDirs(truth_dir / "occupancy");
+  if (o.truth_voxel_size > 0) MakeDirs(layout.TruthOccupancyDir());
 
   // The performer stands at the capture volume's centre.
   const Eigen::Vector3d place(o.rig.capture_volume.Centre().x(), o.rig.capture_volume.Centre().y(), 0.0);
@@ -130,14 +125,13 @@ SimulateResult Simulate(const SimulateOptions& o, const std::function<void(int, 
     tbb::parallel_for(0, o.rig.CameraCount(), [&](int c) {
       writer.WriteFrame(c, frame, views[c].image);
       if (o.write_true_silhouettes)
-        WritePng((truth_dir / "silhouettes" / o.rig.cameras[c].name / (Index6(frame) + ".png")).string(),
-                 views[c].true_mask);
+        WritePng(layout.TruthSilhouettePath(o.rig.cameras[c].name, frame), views[c].true_mask);
     });
     if (o.truth_voxel_size > 0) {
       OccupancyGrid occ;
       occ.grid = grid;
       occ.occupied = TrueOccupancy(performer.PosedMesh(pose), grid);
-      SaveOccupancy(occ, (truth_dir / "occupancy" / (Index6(frame) + ".occ")).string());
+      SaveOccupancy(occ, layout.TruthOccupancyPath(frame));
     }
     const PoseTruth t = performer.Truth(pose);
     auto joint_row = [&](const char* name, const Eigen::Vector3d& p) {

@@ -5,7 +5,9 @@ add_subdirectory(distributed)  # with or without MPI (HULLCAP_WITH_MPI)
 # The hullcap executable: main.cpp plus one cmd_<name>.cpp per subcommand (each registers itself).
 file(GLOB HULLCAP_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 file(GLOB HULLCAP_APP_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app_*.cpp)
-add_executable(hullcap main.cpp ${HULLCAP_COMMAND_SOURCES} ${HULLCAP_APP_SUPPORT})
+# One stage_<name>.cpp per per-frame stage (each registers itself: stage_registry.h).
+file(GLOB HULLCAP_STAGE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stage_*.cpp)
+add_executable(hullcap main.cpp ${HULLCAP_COMMAND_SOURCES} ${HULLCAP_APP_SUPPORT} ${HULLCAP_STAGE_SOURCES})
 
 # `hullcap --version`: the project version and the git commit, regenerated at every build
 # (cmake/HullcapBuildInfo.cmake rewrites the file only when the commit changed).

@@ -13,6 +13,7 @@
 #include "rigs/ring_rig.h"
 #include "rigs/rig_io.h"
 #include "session/session.h"
+#include "session/session_layout.h"
 #include "sim/motion.h"
 #include "sim/simulate.h"
 #include "sim/studio_renderer.h"
@@ -51,12 +52,6 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 void Stage(const std::string& title) { std::cout << "\n== " << title << "\n" << std::flush; }
-
-std::string Index6(int i) {
-  char b[16];
-  std::snprintf(b, sizeof b, "%06d", i);
-  return b;
-}
 
 struct Take {
   std::string truth_dir;    // simulator output with ground truth
@@ -117,7 +112,7 @@ void CopyCleanPlate(const std::string& clean_session, const std::string& session
     fs::create_directories(dir);
     for (int f = clean.first_frame(), k = 0; f < clean.end_frame(); ++f, ++k)
       if (fs::exists(clean.FramePath(c, f)))
-        fs::copy_file(clean.FramePath(c, f), dir / (Index6(k) + "." + clean.info().image_format),
+        fs::copy_file(clean.FramePath(c, f), dir / (FrameName(k) + "." + clean.info().image_format),
                       fs::copy_options::overwrite_existing);
   }
 }
@@ -333,7 +328,7 @@ int RunDemo(const DemoOptions& o) {
                   r.evaluation_total.total.precision(), r.evaluation_total.total.recall());
   std::printf("  template: %s\n", scan_result.template_path.c_str());
   std::printf("  tracked frames: %d ok, %d poor, %d failed of %d\n", tracked.ok, tracked.poor, tracked.failed, n);
-  const fs::path truth = fs::path(perf.session_dir) / "ground_truth" / "joints.csv";
+  const fs::path truth = fs::path(SessionLayout(perf.session_dir).TruthJoints());
   if (fs::exists(truth)) {
     const TrackingAccuracy acc = CompareWithTruth(body.model, tracked.frames, LoadTruthJoints(truth.string()));
     std::printf("  tracking accuracy against the simulator's ground truth:\n");

@@ -5,6 +5,7 @@
 #include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
+#include "session/session_layout.h"
 #include "studio_app/app_tracked_session.h"
 #include "studio_app/report/html_report.h"
 #include "studio_app/report/scene_renderer.h"
@@ -24,12 +25,6 @@ namespace fs = std::filesystem;
 namespace {
 using json = nlohmann::json;
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
-std::string Index6(int i) {
-  char b[16];
-  std::snprintf(b, sizeof b, "%06d", i);
-  return b;
-}
 
 std::string Fixed(double v, int decimals) {
   char b[48];
@@ -99,7 +94,7 @@ report::HtmlSection CaptureSection(const Session& session) {
 report::HtmlSection KeyingSection(const Session& session) {
   report::HtmlSection s{"Keying", {}, {}, {}};
   std::string why;
-  const json k = ReadJsonOrNull(fs::path(session.dir()) / "silhouettes" / "keying.json", &why);
+  const json k = ReadJsonOrNull(SessionLayout(session.dir()).KeyingReport(), &why);
   if (k.is_null() || !k.contains("cameras") || !k["cameras"].is_array()) {
     s.paragraphs.push_back(why.empty() ? "keying.json lists no cameras." : why);
     return s;
@@ -123,7 +118,7 @@ report::HtmlSection KeyingSection(const Session& session) {
 report::HtmlSection CarvingSection(const Session& session, const fs::path& out_dir, int* images) {
   report::HtmlSection s{"Carving", {}, {}, {}};
   std::string why;
-  const json c = ReadJsonOrNull(fs::path(session.dir()) / "hulls" / "carve.json", &why);
+  const json c = ReadJsonOrNull(SessionLayout(session.dir()).Hulls().Index(), &why);
   if (c.is_null() || !c.contains("frames") || !c["frames"].is_array()) {
     s.paragraphs.push_back(why.empty() ? "carve.json lists no frames." : why);
     return s;
@@ -238,7 +233,7 @@ SessionReportResult WriteSessionReport(const std::string& session_dir, const Ses
     track.images.emplace_back("fit.png", "fit residual and inlier ratio per frame");
     ++res.images;
   }
-  const fs::path truth = fs::path(session_dir) / "ground_truth" / "joints.csv";
+  const fs::path truth = SessionLayout(session_dir).TruthJoints();
   if (fs::exists(truth)) {
     const TrackingAccuracy acc = CompareWithTruth(km, tracked.frames, LoadTruthJoints(truth.string()));
     if (acc.frames > 0) {
@@ -272,7 +267,7 @@ SessionReportResult WriteSessionReport(const std::string& session_dir, const Ses
     }
     const TrackedFrame& t = *it->second;
     report::Scene scene;
-    const fs::path mesh_path = fs::path(session_dir) / "hulls" / (Index6(frame) + ".ply");
+    const fs::path mesh_path = SessionLayout(session_dir).Hulls().Mesh(frame);
     if (fs::exists(mesh_path)) {
       const HullMesh mesh = LoadMesh(mesh_path.string());
       report::SceneMesh sm;
@@ -295,7 +290,7 @@ SessionReportResult WriteSessionReport(const std::string& session_dir, const Ses
     const Eigen::Vector3d c = t.fit.world_from_joint.empty() ? Eigen::Vector3d(0, 0, 1) : Eigen::Vector3d(t.fit.world_from_joint[0].translation());
     for (const report::SceneView& v : report::StandardViews(Eigen::Vector3d(c.x(), c.y(), 0.95), 4.0)) {
       if (v.name == "back") continue;
-      const std::string name = "frame" + Index6(frame) + "_" + v.name + ".png";
+      const std::string name = "frame" + FrameName(frame) + "_" + v.name + ".png";
       report::RenderScenePng(scene, v, options.image_size, options.image_size, (out_dir / name).string());
       views.images.emplace_back(name, "frame " + std::to_string(frame) + ", " + v.name + " (" + ToString(t.fit.status) + ")");
       ++res.images;
@@ -304,7 +299,7 @@ SessionReportResult WriteSessionReport(const std::string& session_dir, const Ses
   {
     report::Scene scene;
     scene.rig = &session.rig();
-    const fs::path mesh_path = fs::path(session_dir) / "hulls" / (Index6(tracked.frames.front().frame) + ".ply");
+    const fs::path mesh_path = SessionLayout(session_dir).Hulls().Mesh(tracked.frames.front().frame);
     if (fs::exists(mesh_path)) {
       const HullMesh mesh = LoadMesh(mesh_path.string());
       report::SceneMesh sm;

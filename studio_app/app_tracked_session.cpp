@@ -2,6 +2,7 @@
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
+#include "session/session_layout.h"
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>
@@ -15,7 +16,7 @@ namespace fs = std::filesystem;
 TrackedSession LoadTrackedSession(const Session& session, const std::string& tracking_dir,
                                   const std::string& template_path, const std::string& what) {
   TrackedSession t;
-  const fs::path tracking = tracking_dir.empty() ? fs::path(session.dir()) / "tracking" : fs::path(tracking_dir);
+  const fs::path tracking = tracking_dir.empty() ? fs::path(SessionLayout(session.dir()).TrackingDir()) : fs::path(tracking_dir);
   t.tracking_dir = tracking.string();
   if (!fs::is_directory(tracking))
     throw InputError(what + ": " + tracking.string() + " does not exist; run 'hullcap track' on the session first.");
@@ -38,9 +39,7 @@ TrackedSession LoadTrackedSession(const Session& session, const std::string& tra
   }
   t.body = LoadTemplate(t.template_path);
   for (int f = session.first_frame(); f < session.end_frame(); ++f) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%06d.json", f);
-    const fs::path p = tracking / name;
+    const fs::path p = TrackingFiles(tracking.string()).Frame(f);
     if (fs::exists(p)) t.frames.push_back(LoadTrackedFrame(t.body.model, p.string()));
   }
   if (t.frames.empty())

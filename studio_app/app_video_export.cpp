@@ -5,6 +5,7 @@
 #include "common/image_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
+#include "session/session_layout.h"
 #include "studio_app/app_tracked_session.h"
 #include "studio_app/report/scene_renderer.h"
 
@@ -32,12 +33,6 @@ const cv::Scalar kTint(0, 200, 0);
 const cv::Scalar kOutline(0, 255, 255);
 const cv::Scalar kFlag(40, 40, 255);
 const cv::Scalar kText(255, 255, 255);
-
-std::string Index6(int i) {
-  char b[16];
-  std::snprintf(b, sizeof b, "%06d", i);
-  return b;
-}
 
 int Even(int v) { return std::max(2, v - (v % 2)); }
 
@@ -126,7 +121,7 @@ cv::Mat CameraView(const Session& session, int camera, int frame, cv::Size size,
   } else {
     cv::Mat mask;
     if (silhouettes) {
-      const fs::path p = fs::path(session.dir()) / "silhouettes" / cam.name / (Index6(frame) + ".png");
+      const fs::path p = SessionLayout(session.dir()).SilhouettePath(cam.name, frame);
       if (fs::exists(p)) {
         const ImageRead r = ReadImageFile(p.string(), cv::IMREAD_GRAYSCALE, cam.width, cam.height);
         if (r.ok()) mask = r.image > 127;
@@ -223,7 +218,7 @@ ReviewVideoResult WriteReviewVideos(const std::string& session_dir, const Review
   std::unique_ptr<TrackedSession> tracked;
   std::map<int, const TrackedFrame*> by_frame;
   if (options.skeleton) {
-    const fs::path tdir = options.tracking_dir.empty() ? fs::path(session_dir) / "tracking" : fs::path(options.tracking_dir);
+    const fs::path tdir = options.tracking_dir.empty() ? fs::path(SessionLayout(session_dir).TrackingDir()) : fs::path(options.tracking_dir);
     if (fs::exists(tdir / "tracking.json")) {
       tracked = std::make_unique<TrackedSession>(
           LoadTrackedSession(session, options.tracking_dir, options.template_path, "export-video"));
@@ -232,7 +227,7 @@ ReviewVideoResult WriteReviewVideos(const std::string& session_dir, const Review
       res.notes.push_back("no tracking (" + (tdir / "tracking.json").string() + "): no skeleton drawn");
     }
   }
-  if (options.silhouettes && !fs::exists(fs::path(session_dir) / "silhouettes"))
+  if (options.silhouettes && !fs::exists(SessionLayout(session_dir).SilhouettesDir()))
     res.notes.push_back("no silhouettes/ folder: no silhouette overlay");
 
   const fs::path out_dir = options.out_dir.empty() ? fs::path(session_dir) / "review" : fs::path(options.out_dir);
@@ -291,7 +286,7 @@ ReviewVideoResult WriteReviewVideos(const std::string& session_dir, const Review
       if (frame != previous) {
         previous = frame;
         scene = report::Scene();
-        const fs::path mesh_path = fs::path(session_dir) / "hulls" / (Index6(frame) + ".ply");
+        const fs::path mesh_path = SessionLayout(session_dir).Hulls().Mesh(frame);
         WorldSkeleton s;
         with_skeleton = skeleton_of(frame, &s);
         if (fs::exists(mesh_path)) {

@@ -9,25 +9,20 @@
 #include "session/session.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "studio_app/distributed/run_options_cli.h"
-#include "studio_app/distributed/session_digest_stage.h"
-#include "studio_app/distributed/key_stage.h"
-#include "studio_app/distributed/carve_stage.h"
-#include "studio_app/distributed/track_stage.h"
+#include "studio_app/distributed/stage_task.h"
+#include "studio_app/stage_registry.h"
 
 #include <cstdio>
 #include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 
 namespace hullcap::app {
 
 namespace {
-using distributed::FrameOutcome;
-using distributed::FrameRecord;
-using distributed::FrameStatus;
-using distributed::FrameTask;
 
 struct BatchArgs {
   std::vector<std::string> sessions;
@@ -35,61 +30,18 @@ struct BatchArgs {
   std::string stats_file;
   bool quiet = false;
   distributed::RunFlags run;
-  keying::KeySessionOptions key;
-  bool key_no_auto_tune = false;
-  SessionCarveOptions carve;
-  std::string template_path;
-  TrackOptions track;
+  // Every registered stage's options (stage_registry.h), by stage name.
+  std::map<std::string, std::shared_ptr<StageCommand>> stage_cli;
 };
-
-// A stage the batch can run: builds the stage's frame task for one session. Stages whose commands
-// expose a per-frame function are added here (docs/distributed.md, "Adding a stage").
-using StageFactory = std::function<distributed::TaskFrames(std::shared_ptr<const Session>, const BatchArgs&)>;
-
-const std::map<std::string, StageFactory>& Stages() {
-  static const std::map<std::string, StageFactory> stages{
-      {"digest",
-       [](std::shared_ptr<const Session> s, const BatchArgs&) {
-         const std::vector<int> frames = distributed::SessionFrames(*s);
-         return distributed::TaskFrames{distributed::MakeDigestTask(std::move(s)), frames};
-       }},
-      {"key",
-       [](std::shared_ptr<const Session> s, const BatchArgs& a) {
-         keying::KeySessionOptions o = a.key;
-         if (a.key_no_auto_tune) o.auto_tune = false;
-         distributed::KeyStage k = distributed::MakeKeyStage(std::move(s), o, nullptr, distributed::ApplyRunFlags(a.run));
-         return distributed::TaskFrames{k.task, k.frames};
-       }},
-      {"carve",
-       [](std::shared_ptr<const Session> s, const BatchArgs& a) {
-         distributed::CarveStage c = distributed::MakeCarveStage(std::move(s), a.carve);
-         return distributed::TaskFrames{c.task, c.frames};
-       }},
-      {"track",
-       [](std::shared_ptr<const Session> s, const BatchArgs& a) {
-         if (a.template_path.empty())
-           throw InputError("--stages track needs --template (the body template from 'hullcap scan')");
-         distributed::TrackStage t = distributed::MakeTrackStage(std::move(s), a.template_path, a.track);
-         return distributed::TaskFrames{t.task, t.frames};
-       }},
-  };
-  return stages;
-}
-
-std::string StageList() {
-  std::string names;
-  for (const auto& [name, factory] : Stages()) names += (names.empty() ? "" : ", ") + name;
-  return names;
-}
 
 void RunBatch(const BatchArgs& a) {
   distributed::RunOptions ro = distributed::ApplyRunFlags(a.run);
   if (a.quiet) ro.progress_seconds = 0;
   const bool coordinator = distributed::IsCoordinatorProcess(ro.mpi);
-  if (a.stages.empty()) throw InputError("--stages: name at least one stage (" + StageList() + ")");
+  if (a.stages.empty()) throw InputError("--stages: name at least one stage (" + StageNames() + ")");
   for (const std::string& stage : a.stages)
-    if (!Stages().count(stage))
-      throw InputError("--stages: unknown stage '" + stage + "' (the batch runs: " + StageList() + ")");
+    if (!a.stage_cli.count(stage))
+      throw InputError("--stages: unknown stage '" + stage + "' (the batch runs: " + StageNames() + ")");
 
   std::vector<std::shared_ptr<const Session>> sessions;
   for (const std::string& dir : a.sessions) sessions.push_back(std::make_shared<const Session>(Session::Open(dir)));
@@ -99,7 +51,8 @@ void RunBatch(const BatchArgs& a) {
   // Stage after stage (a stage reads what the one before wrote); the frames of all sessions in one run.
   for (const std::string& stage : a.stages) {
     std::vector<distributed::TaskFrames> tasks;
-    for (const auto& s : sessions) tasks.push_back(Stages().at(stage)(s, a));
+    for (const auto& s : sessions)
+      tasks.push_back(distributed::StageTaskFrames(a.stage_cli.at(stage)->Make(s, ro, nullptr)));
     if (coordinator && !a.quiet) {
       std::printf("batch: %s over %zu session%s\n", stage.c_str(), sessions.size(), sessions.size() == 1 ? "" : "s");
       std::fflush(stdout);
@@ -126,16 +79,21 @@ void AddBatchCommand(CLI::App& app) {
   auto* batch = app.add_subcommand(
       "batch", "Run per-frame stages over sessions, spread over MPI ranks when launched by mpirun/srun");
   batch->add_option("sessions", a->sessions, "Session folders (on storage every rank can read)")->required();
-  batch->add_option("--stages", a->stages, "Stages, in order: " + StageList())->delimiter(',')->capture_default_str();
+  batch->add_option("--stages", a->stages, "Stages, in order: " + StageNames())->delimiter(',')->capture_default_str();
   distributed::AddRunFlags(batch, &a->run);
-  batch->add_flag("--no-auto-tune", a->key_no_auto_tune, "key: use the keyer options as given, without tuning per camera");
-  batch->add_option("--preview-count", a->key.preview_count, "key: overlay previews per camera")->capture_default_str();
-  batch->add_option("--voxel", a->carve.carve.voxel_size, "carve: voxel edge in metres")->capture_default_str();
-  batch->add_option("--tolerate", a->carve.carve.max_rejections, "carve: keep voxels rejected by at most this many cameras")
-      ->capture_default_str();
-  batch->add_option("--template", a->template_path, "track: body template file (from 'hullcap scan')");
   batch->add_option("--stats", a->stats_file, "Write the per-rank figures of each stage (a JSON array) to this file");
   batch->add_flag("--quiet", a->quiet, "Only the summaries");
+  // Each stage's own options: "--<stage>-<option>", and "--<option>" where no other stage has it.
+  std::set<std::string> reserved;
+  for (const CLI::Option* o : batch->get_options())
+    for (const std::string& n : o->get_lnames()) reserved.insert("--" + n);
+  const std::set<std::string> shared = SharedOptionNames(reserved);
+  for (const StageRegistration& r : StageRegistry()) {
+    std::shared_ptr<StageCommand> cli = r.make();
+    StageOptions options(batch, r.name, true, shared);
+    cli->AddOptions(options);
+    a->stage_cli[r.name] = cli;
+  }
   batch->callback([a] { RunBatch(*a); });
 }
 }  // namespace

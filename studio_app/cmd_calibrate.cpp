@@ -9,6 +9,7 @@
 #include "common/input_error.h"
 #include "rigs/rig_io.h"
 #include "session/session.h"
+#include "session/session_layout.h"
 
 #include <nlohmann/json.hpp>
 
@@ -109,7 +110,7 @@ void AddCalibrateCommand(CLI::App& app) {
                 out.c_str(), out.c_str(), r.seconds);
     std::string truth = a->truth;
     if (truth.empty() && !a->no_truth) {
-      const fs::path t = fs::path(a->session) / "ground_truth" / "rig.json";
+      const fs::path t = fs::path(SessionLayout(a->session).TruthRig());
       if (fs::exists(t)) truth = t.string();
     }
     if (!truth.empty()) {

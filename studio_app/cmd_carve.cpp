@@ -4,11 +4,12 @@
 #include "studio_app/commands.h"
 #include "studio_app/app_progress.h"
 
-#include "carve/session_carver.h"
+#include "carve/carve_stage.h"
 #include "session/session.h"
-#include "studio_app/distributed/carve_stage.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "studio_app/distributed/run_options_cli.h"
+#include "studio_app/distributed/stage_task.h"
+#include "studio_app/stage_registry.h"
 
 #include <chrono>
 #include <stdexcept>
@@ -23,52 +24,33 @@ namespace {
 void AddCarveCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("carve", "Carve per-frame visual hulls from a session's silhouettes into <session>/hulls");
   auto session = std::make_shared<std::string>();
-  auto opt = std::make_shared<SessionCarveOptions>();
-  auto carver = std::make_shared<std::string>("octree");
-  auto no_mesh = std::make_shared<bool>(false);
+  std::shared_ptr<StageCommand> stage_cli = FindStage("carve").make();
   auto run_flags = std::make_shared<distributed::RunFlags>();
   cmd->add_option("session", *session, "Session folder (with silhouettes/ from 'hullcap key')")->required();
-  cmd->add_option("--voxel", opt->carve.voxel_size, "Voxel edge in metres (0.005 for scans)")->capture_default_str();
-  cmd->add_option("--tolerate", opt->carve.max_rejections,
-                  "Keep voxels rejected by at most this many cameras (1 survives one bad silhouette)")
-      ->capture_default_str();
-  cmd->add_option("--min-views", opt->carve.min_views, "Cameras that must see a voxel")->capture_default_str();
-  cmd->add_option("--threshold", opt->carve.accept_threshold,
-                  "Silhouette value (bilinear, 0..1) at which a camera accepts a voxel centre")
-      ->capture_default_str();
-  cmd->add_option("--dilate", opt->carve.dilate_pixels, "Dilate silhouettes by this many pixels first")->capture_default_str();
-  cmd->add_option("--carver", *carver, "octree or dense (the slow reference)")->capture_default_str();
-  cmd->add_option("--first", opt->first_frame, "First frame (-1 = the session's first)")->capture_default_str();
-  cmd->add_option("--count", opt->frame_count, "Number of frames (-1 = all)")->capture_default_str();
-  cmd->add_option("--out", opt->out_dir, "Output folder (default <session>/hulls)");
-  cmd->add_flag("--obj", opt->write_obj, "Also write each mesh as <frame>.obj");
-  cmd->add_flag("--no-mesh", *no_mesh, "Write no meshes (occupancy and surface points only)");
+  StageOptions options(cmd, "carve", false);
+  stage_cli->AddOptions(options);
   distributed::AddRunFlags(cmd, run_flags.get());
-  cmd->callback([cmd, session, opt, carver, no_mesh, run_flags] {
-    opt->carve.carver = ParseCarverKind(*carver);
-    if (*no_mesh) {
-      opt->carve.mesh = false;
-      opt->write_ply = opt->write_obj = false;
-    }
+  cmd->callback([cmd, session, stage_cli, run_flags] {
     distributed::RunOptions ro = distributed::ApplyRunFlags(*run_flags);
     if (cmd->get_option("--progress")->count() == 0) ro.progress_seconds = 0;  // the bar shows it
     const bool coordinator = distributed::IsCoordinatorProcess(ro.mpi);
     const auto t0 = std::chrono::steady_clock::now();
-    if (coordinator)
-      std::cout << "carve: " << *session << " (" << ToString(opt->carve.carver) << ", " << opt->carve.voxel_size * 100
-                << " cm voxels, tolerate " << opt->carve.max_rejections << ")" << std::endl;
     auto opened = std::make_shared<const Session>(Session::Open(*session));
-    if (coordinator)
+    const auto stage = std::dynamic_pointer_cast<CarveStage>(stage_cli->Make(opened, ro, nullptr));
+    const SessionCarveOptions& opt = stage->options();
+    if (coordinator) {
+      std::cout << "carve: " << *session << " (" << ToString(opt.carve.carver) << ", " << opt.carve.voxel_size * 100
+                << " cm voxels, tolerate " << opt.carve.max_rejections << ")" << std::endl;
       for (const std::string& n : opened->notes()) std::cout << "  note: " << n << std::endl;
-    const distributed::CarveStage stage = distributed::MakeCarveStage(opened, *opt);
+    }
     ProgressBar bar("carve", coordinator);
     ro.on_progress = [&bar](int done, int total) {
       if (done > 0) bar.Update(done, total);  // drawn after the first frame, as before
     };
-    const distributed::RunSummary run = distributed::RunFrames(stage.task, stage.frames, ro);
+    const distributed::RunSummary run = distributed::RunFrames(distributed::StageTask(stage), stage->frames(), ro);
     bar.Finish();
     if (!run.coordinator) return;
-    SessionCarveResult r = *stage.result;
+    SessionCarveResult r = stage->result();
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << r.Summary() << "\n";
     int shown = 0;

@@ -4,14 +4,13 @@
 // over the ranks, and a stopped run is finished by running the same command again.
 #include "studio_app/commands.h"
 
-#include "capture/keying/key_frame.h"
-#include "capture/keying/key_session.h"
-#include "common/atomic_file.h"
+#include "capture/keying/key_stage.h"
 #include "common/input_error.h"
 #include "session/session.h"
 #include "studio_app/distributed/frame_runner.h"
-#include "studio_app/distributed/key_stage.h"
 #include "studio_app/distributed/run_options_cli.h"
+#include "studio_app/distributed/stage_task.h"
+#include "studio_app/stage_registry.h"
 
 #include <chrono>
 #include <cstdio>
@@ -23,17 +22,6 @@
 namespace hullcap::app {
 
 namespace {
-struct KeyArgs {
-  std::string session;
-  std::string options_file;
-  bool no_auto_tune = false;
-  bool no_previews = false;
-  bool quiet = false;
-  double threshold = 0;
-  keying::KeySessionOptions opts;
-  distributed::RunFlags run;
-};
-
 void PrintEvaluation(const keying::KeySessionResult& r) {
   std::printf("\n%-10s %7s %9s %9s %9s %9s %9s\n", "camera", "frames", "IoU", "min IoU", "precision", "recall", "mode");
   for (const auto& c : r.report.cameras) {
@@ -53,44 +41,26 @@ void PrintEvaluation(const keying::KeySessionResult& r) {
 }
 
 void AddKeyCommand(CLI::App& app) {
-  auto a = std::make_shared<KeyArgs>();
+  auto session_dir = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
+  auto run_flags = std::make_shared<distributed::RunFlags>();
+  std::shared_ptr<StageCommand> stage_cli = FindStage("key").make();
   auto* key = app.add_subcommand("key", "Chroma-key silhouettes of a session (writes <session>/silhouettes/)");
-  key->add_option("session", a->session, "Session folder")->required();
-  key->add_option("--options", a->options_file, "Keyer options JSON (see key_options.json of an earlier run)");
-  key->add_option("--threshold", a->threshold, "Clean-plate threshold in sigmas (turns auto-tuning of it off)");
-  key->add_flag("--no-auto-tune", a->no_auto_tune, "Use the options as given, without tuning per camera");
-  key->add_option("--preview-every", a->opts.preview_every, "Write an overlay preview every N frames");
-  key->add_option("--preview-count", a->opts.preview_count, "Previews per camera when --preview-every is not given")
-      ->capture_default_str();
-  key->add_flag("--no-previews", a->no_previews, "Write no previews");
-  key->add_option("--cameras", a->opts.cameras, "Only these cameras (names)")->delimiter(',');
-  key->add_option("--first", a->opts.first_frame, "First frame (default: the session's first)");
-  key->add_option("--count", a->opts.frame_count, "Number of frames (default: to the end)");
-  key->add_flag("--evaluate", a->opts.evaluate,
-                "Compare with <session>/ground_truth/silhouettes and print IoU, precision and recall per camera");
-  key->add_flag("--quiet", a->quiet, "No progress bar and no per-frame warnings");
-  distributed::AddRunFlags(key, &a->run);
-  key->callback([a, key] {
-    keying::KeySessionOptions o = a->opts;
-    if (!a->options_file.empty())
-      o.keyer = keying::KeyerOptions::FromJson(ReadFile(a->options_file), a->options_file);
-    if (a->threshold > 0) {
-      o.keyer.stat.threshold = a->threshold;
-      o.keyer.stat.near_threshold = std::max(o.keyer.stat.near_threshold, a->threshold);
-      o.auto_tune = false;
-    }
-    if (a->no_auto_tune) o.auto_tune = false;
-    if (a->no_previews) o.preview_count = 0, o.preview_every = 0;
-    const std::string err = o.Check();
-    if (!err.empty()) throw InputError(err);
-    distributed::RunOptions ro = distributed::ApplyRunFlags(a->run);
+  key->add_option("session", *session_dir, "Session folder")->required();
+  StageOptions options(key, "key", false);
+  stage_cli->AddOptions(options);
+  key->add_flag("--quiet", *quiet, "No progress bar and no per-frame warnings");
+  distributed::AddRunFlags(key, run_flags.get());
+  key->callback([session_dir, quiet, run_flags, stage_cli, key] {
+    distributed::RunOptions ro = distributed::ApplyRunFlags(*run_flags);
     if (key->get_option("--progress")->count() == 0) ro.progress_seconds = 0;  // the bar shows it
     const bool coordinator = distributed::IsCoordinatorProcess(ro.mpi);
     const double t0 = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-    auto session = std::make_shared<const Session>(Session::Open(a->session));
+    auto session = std::make_shared<const Session>(Session::Open(*session_dir));
+    const bool tuning = key->get_option("--no-auto-tune")->count() == 0 && key->get_option("--threshold")->count() == 0;
     if (coordinator) {
-      std::printf("key: %s, %d cameras, frames %d..%d%s\n", a->session.c_str(), session->rig().CameraCount(),
-                  session->first_frame(), session->end_frame() - 1, o.auto_tune ? ", auto-tuning per camera" : "");
+      std::printf("key: %s, %d cameras, frames %d..%d%s\n", session_dir->c_str(), session->rig().CameraCount(),
+                  session->first_frame(), session->end_frame() - 1, tuning ? ", auto-tuning per camera" : "");
       for (const std::string& n : session->notes()) std::printf("  note: %s\n", n.c_str());
       std::fflush(stdout);
     }
@@ -102,17 +72,17 @@ void AddKeyCommand(CLI::App& app) {
     const auto warn = [&](const std::string& w) {
       std::lock_guard<std::mutex> lock(mu);
       ++warnings;
-      if (a->quiet && warnings > 20) return;
+      if (*quiet && warnings > 20) return;
       if (bar_shown) std::fprintf(stderr, "\n");
       bar_shown = false;
       std::fprintf(stderr, "warning: %s\n", w.c_str());
     };
-    const distributed::KeyStage stage = distributed::MakeKeyStage(session, o, warn, ro);
+    const auto stage = std::dynamic_pointer_cast<keying::KeyStage>(stage_cli->Make(session, ro, warn));
     if (coordinator)
-      for (const std::string& w : stage.plan->warnings) warn(w);
-    const int cams = int(stage.plan->cameras.size());
+      for (const std::string& w : stage->plan().warnings) warn(w);
+    const int cams = int(stage->plan().cameras.size());
     ro.on_progress = [&](int done_frames, int total_frames) {
-      if (a->quiet || done_frames == 0) return;  // drawn after the first frame, as before
+      if (*quiet || done_frames == 0) return;  // drawn after the first frame, as before
       std::lock_guard<std::mutex> lock(mu);
       const int done = done_frames * cams, total = total_frames * cams;
       const auto now = std::chrono::steady_clock::now();
@@ -124,16 +94,16 @@ void AddKeyCommand(CLI::App& app) {
       bar_shown = true;
       if (done == total) std::fprintf(stderr, "\n"), bar_shown = false;
     };
-    const distributed::RunSummary run = distributed::RunFrames(stage.task, stage.frames, ro);
+    const distributed::RunSummary run = distributed::RunFrames(distributed::StageTask(stage), stage->frames(), ro);
     if (!run.coordinator) return;
-    keying::KeySessionResult r = *stage.result;
+    keying::KeySessionResult r = stage->result();
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count() - t0;
     for (const auto& c : r.report.cameras)
       std::printf("  %-8s %-11s %2d plates  %3d flagged  %s\n", c.camera.c_str(), c.mode.c_str(), c.clean_plate_frames,
                   c.FlaggedFrames(), c.tuning.c_str());
     if (r.evaluated) PrintEvaluation(r);
     std::printf("%s\n", r.Summary().c_str());
-    std::printf("wrote %s/silhouettes/ (keying.json, key_options.json%s)\n", a->session.c_str(),
+    std::printf("wrote %s/silhouettes/ (keying.json, key_options.json%s)\n", session_dir->c_str(),
                 r.previews_written ? ", preview/" : "");
     // What the runner adds: ranks, frames valid from an earlier run, frames that failed.
     if (run.used_mpi || !run.complete() || run.tasks.at(0).reused > 0) std::printf("%s", run.Summary().c_str());

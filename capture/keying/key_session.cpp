@@ -7,6 +7,7 @@
 #include "common/image_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
+#include "session/session_layout.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -26,12 +27,6 @@ namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
 
 namespace {
-std::string Index6(int i) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%06d", i);
-  return buf;
-}
-
 double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -155,7 +150,7 @@ bool KeySessionPlan::IsPreviewFrame(int frame) const {
 }
 
 KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& options,
-                              const CameraModelProvider& build_models) {
+                              const CameraModelProvider& build_models, bool prepare_outputs) {
   const std::string err = options.Check();
   if (!err.empty()) throw InputError(err);
   const Rig& rig = session.rig();
@@ -178,11 +173,12 @@ KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& o
                                              : session.end_frame() - first;
   plan.first_frame = first;
   plan.frame_count = count;
-  const fs::path out_dir = fs::path(session.dir()) / "silhouettes";
-  const fs::path truth_dir = fs::path(session.dir()) / "ground_truth" / "silhouettes";
+  const SessionLayout layout(session.dir());
+  const fs::path out_dir = layout.SilhouettesDir();
+  const fs::path truth_dir = layout.TruthSilhouettesDir();
   plan.out_dir = out_dir.string();
   plan.truth_dir = truth_dir.string();
-  if (options.write_masks) {
+  if (options.write_masks && prepare_outputs) {
     double pixels = 0;
     for (int c : plan.cameras) pixels += double(rig.cameras[c].width) * rig.cameras[c].height;
     RequireFreeSpace(session.dir(), std::uintmax_t(pixels * count * kMinPngMaskBytesPerPixel),
@@ -190,6 +186,7 @@ KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& o
   }
   std::error_code ec;
   for (int c : plan.cameras) {
+    if (!prepare_outputs) break;
     fs::create_directories(out_dir / rig.cameras[c].name, ec);
     if (ec) throw InputError("cannot create " + (out_dir / rig.cameras[c].name).string() + ": " + ec.message());
   }
@@ -207,8 +204,8 @@ KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& o
   }
   for (const CameraModelBuild& b : plan.builds) {
     for (const std::string& w : b.model.warnings()) plan.warnings.push_back(w);
-    if (options.preview_count > 0 || options.preview_every > 0)
-      fs::create_directories(out_dir / "preview" / b.model.camera(), ec);
+    if (prepare_outputs && (options.preview_count > 0 || options.preview_every > 0))
+      fs::create_directories(layout.PreviewDir(b.model.camera()), ec);
   }
   std::set<int> previews;
   if (options.preview_every > 0) {
@@ -223,79 +220,94 @@ KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& o
   return plan;
 }
 
-namespace {
-// One camera of one frame: key, write the mask and the preview, compare with the truth.
-KeyedCameraFrame KeyCameraFrame(const Session& session, const KeySessionPlan& plan, std::size_t ci, int frame,
-                                KeyScratch* scratch, const std::function<void(const std::string&)>& warn,
-                                std::vector<std::string>* files, double* keying_seconds) {
-  const KeySessionOptions& options = plan.options;
-  const fs::path out_dir(plan.out_dir);
-  const fs::path truth_dir(plan.truth_dir);
-  const int camera = plan.cameras[ci];
+FrameImage ReadCameraImage(const Session& session, int camera, int frame) {
+  FrameImage in;
+  const std::string& name = session.rig().cameras.at(std::size_t(camera)).name;
+  const std::string path = session.FramePath(camera, frame);
+  if (!fs::exists(path)) {
+    in.problem = "camera " + name + ", frame " + std::to_string(frame) + ": missing file " + path;
+    return in;
+  }
+  // The header's size is checked against the rig before decoding (a damaged header cannot claim
+  // gigabytes); a decoded image of the wrong size is left to KeyFrame, which flags it.
+  const Camera& cam = session.rig().cameras[std::size_t(camera)];
+  int w = 0, h = 0;
+  if (ImageHeaderSize(path, &w, &h) && (w != cam.width || h != cam.height)) {
+    in.wrong_size = true;
+    in.problem = "camera " + name + ", frame " + std::to_string(frame) + ": wrong size " + std::to_string(w) + "x" +
+                 std::to_string(h) + " in the header of " + path + ", the rig says " + std::to_string(cam.width) + "x" +
+                 std::to_string(cam.height);
+    return in;
+  }
+  const ImageRead ir = ReadImageFile(path, cv::IMREAD_COLOR, 0, 0);
+  in.image = ir.image;
+  if (!ir.ok()) in.problem = "camera " + name + ", frame " + std::to_string(frame) + ": " + ir.why + " " + path;
+  return in;
+}
+
+KeyedCameraFrame KeyCameraImage(const KeySessionPlan& plan, std::size_t ci, int frame, const FrameImage& in,
+                                KeyScratch* scratch, const std::function<void(const std::string&)>& warn, cv::Mat* mask,
+                                double* keying_seconds) {
   const KeyerModel& model = plan.builds[ci].model;
   KeyedCameraFrame out;
   KeyedFrameRecord& rec = out.record;
   rec.frame = frame;
-
-  const std::string path = session.FramePath(camera, frame);
-  cv::Mat image;
-  std::string read_problem;
-  bool header_wrong_size = false;
-  if (!fs::exists(path)) {
-    read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) + ": missing file " + path;
-  } else {
-    // The header's size is checked against the rig before decoding (a damaged header cannot claim
-    // gigabytes); a decoded image of the wrong size is left to KeyFrame, which flags it.
-    const Camera& cam = session.rig().cameras[std::size_t(camera)];
-    int w = 0, h = 0;
-    if (ImageHeaderSize(path, &w, &h) && (w != cam.width || h != cam.height)) {
-      header_wrong_size = true;
-      read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) + ": wrong size " +
-                     std::to_string(w) + "x" + std::to_string(h) + " in the header of " + path + ", the rig says " +
-                     std::to_string(cam.width) + "x" + std::to_string(cam.height);
-    } else {
-      const ImageRead ir = ReadImageFile(path, cv::IMREAD_COLOR, 0, 0);
-      image = ir.image;
-      if (!ir.ok())
-        read_problem = "camera " + model.camera() + ", frame " + std::to_string(frame) + ": " + ir.why + " " + path;
-    }
-  }
   KeyFrameOptions ko;
   ko.frame = frame;
   ko.parallel_rows = false;
   const double k0 = Now();
-  KeyResult r = KeyFrame(model, image, ko, scratch);
+  KeyResult r = KeyFrame(model, in.image, ko, scratch);
   *keying_seconds = Now() - k0;
-  if (header_wrong_size) r.flags = (r.flags & ~std::uint32_t(kFlagMissing)) | kFlagWrongSize;
-  if (!read_problem.empty()) r.warnings.assign(1, read_problem + "; silhouette flagged");
+  if (in.wrong_size) r.flags = (r.flags & ~std::uint32_t(kFlagMissing)) | kFlagWrongSize;
+  if (!in.problem.empty()) r.warnings.assign(1, in.problem + "; silhouette flagged");
   rec.flags = r.flags;
   rec.foreground_fraction = r.foreground_fraction;
   for (const std::string& w : r.warnings) {
     rec.warning += (rec.warning.empty() ? "" : "; ") + w;
     if (warn) warn(w);
   }
-  if (options.write_masks && !r.mask.empty()) {
-    const std::string mask_path = (out_dir / model.camera() / (Index6(frame) + ".png")).string();
-    WritePng(mask_path, r.mask, options.png_compression);
+  *mask = std::move(r.mask);
+  return out;
+}
+
+void WriteCameraOutputs(const SessionLayout& layout, const KeySessionPlan& plan, std::size_t ci, int frame,
+                        const cv::Mat& image, const cv::Mat& mask, KeyedCameraFrame* out, std::vector<std::string>* files) {
+  const KeySessionOptions& options = plan.options;
+  const KeyerModel& model = plan.builds[ci].model;
+  const std::uint32_t flags = out->record.flags;
+  if (options.write_masks && !mask.empty()) {
+    const std::string mask_path = layout.SilhouettePath(model.camera(), frame);
+    WritePng(mask_path, mask, options.png_compression);
     files->push_back(mask_path);
-    out.mask_written = true;
+    out->mask_written = true;
   }
   if (plan.IsPreviewFrame(frame)) {
-    const cv::Mat p = MakeKeyPreview(image, r.mask, r.flags, model.camera() + " frame " + std::to_string(frame));
+    const cv::Mat p = MakeKeyPreview(image, mask, flags, model.camera() + " frame " + std::to_string(frame));
     std::vector<std::uint8_t> buf;
     cv::imencode(".jpg", p, buf, {cv::IMWRITE_JPEG_QUALITY, 85});
-    const std::string preview_path = (out_dir / "preview" / model.camera() / (Index6(frame) + ".jpg")).string();
+    const std::string preview_path = layout.PreviewPath(model.camera(), frame);
     WriteFileAtomically(preview_path, buf.data(), buf.size());
     files->push_back(preview_path);
-    out.preview_written = true;
+    out->preview_written = true;
   }
-  if (plan.evaluate && r.usable()) {  // flagged frames are bad input, not keying accuracy
-    const cv::Mat truth = cv::imread((truth_dir / model.camera() / (Index6(frame) + ".png")).string(), cv::IMREAD_GRAYSCALE);
-    if (!truth.empty() && truth.size() == r.mask.size()) {
-      out.comparison = CompareMasks(r.mask, truth);
-      out.evaluated = true;
+  if (plan.evaluate && (flags & kUnusableFlags) == 0) {  // flagged frames are bad input, not keying accuracy
+    const cv::Mat truth = cv::imread(layout.TruthSilhouettePath(model.camera(), frame), cv::IMREAD_GRAYSCALE);
+    if (!truth.empty() && truth.size() == mask.size()) {
+      out->comparison = CompareMasks(mask, truth);
+      out->evaluated = true;
     }
   }
+}
+
+namespace {
+// One camera of one frame: read, key, write the mask and the preview, compare with the truth.
+KeyedCameraFrame KeyCameraFrame(const Session& session, const KeySessionPlan& plan, std::size_t ci, int frame,
+                                KeyScratch* scratch, const std::function<void(const std::string&)>& warn,
+                                std::vector<std::string>* files, double* keying_seconds) {
+  const FrameImage in = ReadCameraImage(session, plan.cameras[ci], frame);
+  cv::Mat mask;
+  KeyedCameraFrame out = KeyCameraImage(plan, ci, frame, in, scratch, warn, &mask, keying_seconds);
+  WriteCameraOutputs(SessionLayout(session.dir()), plan, ci, frame, in.image, mask, &out, files);
   return out;
 }
 
@@ -444,9 +456,9 @@ KeySessionResult FinishKeySession(const Session& session, const KeySessionPlan& 
         res.evaluation_total.min_frame_iou = e.min_frame_iou, res.evaluation_total.min_frame = e.min_frame;
     }
   }
-  const fs::path out_dir(plan.out_dir);
-  SaveKeyingReport(res.report, (out_dir / "keying.json").string());
-  WriteFileAtomically((out_dir / "key_options.json").string(), plan.options.ToJson());
+  const SessionLayout layout(session.dir());
+  SaveKeyingReport(res.report, layout.KeyingReport());
+  WriteFileAtomically(layout.KeyOptions(), plan.options.ToJson());
   return res;
 }
 

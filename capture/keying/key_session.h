@@ -9,7 +9,10 @@
 
 #include "capture/keying/auto_tune.h"
 #include "capture/keying/keyer_model.h"
+#include "capture/keying/key_frame.h"
 #include "capture/keying/keying_report.h"
+#include "session/frameset.h"
+#include "session/session_layout.h"
 
 #include <functional>
 #include <string>
@@ -97,8 +100,9 @@ struct KeySessionPlan {
 // build each) instead of BuildCameraModel in parallel: a distributed run builds each camera's model in
 // one rank and shares it (camera_model_wire.h). It must return what BuildCameraModel would.
 using CameraModelProvider = std::function<std::vector<CameraModelBuild>(const std::vector<int>& cameras)>;
+// prepare_outputs = false (frames keyed in memory): no free-space check, no folder created.
 KeySessionPlan PlanKeySession(const Session& session, const KeySessionOptions& options,
-                              const CameraModelProvider& build_models = nullptr);
+                              const CameraModelProvider& build_models = nullptr, bool prepare_outputs = true);
 
 // One camera of one keyed frame.
 struct KeyedCameraFrame {
@@ -124,6 +128,17 @@ struct KeySessionFrameResult {
 KeySessionFrameResult KeySessionFrame(const Session& session, const KeySessionPlan& plan, int frame,
                                       const std::function<void(const std::string&)>& warning = nullptr,
                                       const std::function<void()>& camera_done = nullptr);
+
+// The parts of keying one camera of one frame (KeySessionFrame runs them for every camera):
+// the file source (the image as frames/ holds it, its header checked against the rig first), the
+// keying in memory (the silhouette into *mask, the record; warning once per sentence), and the file
+// sink (the mask, the preview on preview frames, the comparison with the true silhouette).
+FrameImage ReadCameraImage(const Session& session, int camera, int frame);
+KeyedCameraFrame KeyCameraImage(const KeySessionPlan& plan, std::size_t plan_camera, int frame, const FrameImage& image,
+                                KeyScratch* scratch, const std::function<void(const std::string&)>& warning,
+                                cv::Mat* mask, double* keying_seconds);
+void WriteCameraOutputs(const SessionLayout& layout, const KeySessionPlan& plan, std::size_t plan_camera, int frame,
+                        const cv::Mat& image, const cv::Mat& mask, KeyedCameraFrame* out, std::vector<std::string>* files);
 
 // The report (keying.json), evaluation totals and key_options.json from the frames' results, one per
 // plan frame in frame order. seconds is left 0 (the caller knows the wall time).

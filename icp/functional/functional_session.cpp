@@ -4,6 +4,7 @@
 #include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
+#include "session/session_layout.h"
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>
@@ -27,7 +28,7 @@ FunctionalSessionResult RefineTemplateFromTrial(const std::string& template_path
   if (const std::string p = o.Check(); !p.empty()) throw InputError("range-of-motion options: " + p);
   const BodyTemplate seed = LoadTemplate(template_path);
   const Session trial = Session::Open(trial_dir);
-  const std::string hulls = (fs::path(trial_dir) / "hulls").string();
+  const std::string hulls = SessionLayout(trial_dir).HullsDir();
   if (!fs::is_directory(hulls))
     throw InputError("range-of-motion session '" + trial_dir +
                      "' has no hulls/: run 'hullcap key' and 'hullcap carve' on it first.");

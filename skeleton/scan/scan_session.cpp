@@ -6,6 +6,7 @@
 #include "common/input_error.h"
 #include "session/occupancy_io.h"
 #include "session/session.h"
+#include "session/session_layout.h"
 #include "skeleton/humanoid.h"
 #include "skeleton/scan/scan_picture.h"
 #include "skeleton/template_io.h"
@@ -25,12 +26,6 @@ namespace hullcap {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string FrameName(int frame) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%06d", frame);
-  return b;
-}
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 nlohmann::json Px(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
@@ -237,7 +232,7 @@ ScanSessionResult BuildSessionTemplate(const std::string& session_dir, const Sca
   const Session session = Session::Open(session_dir);
   ScanSessionResult res;
   res.session_dir = session_dir;
-  res.hull_dir = session_dir + "/hulls";
+  res.hull_dir = SessionLayout(session_dir).HullsDir();
 
   // The frame.
   const std::vector<int> frames = HullFrames(res.hull_dir);
@@ -268,13 +263,13 @@ ScanSessionResult BuildSessionTemplate(const std::string& session_dir, const Sca
   step(1);
 
   // The hull.
-  const std::string base = res.hull_dir + "/" + FrameName(res.frame);
-  const OccupancyGrid hull = LoadOccupancy(base + ".occ");
-  const SurfaceCloud surface = LoadSurfaceCloud(base + "_surface.ply");
+  const HullFiles hull_files(res.hull_dir);
+  const OccupancyGrid hull = LoadOccupancy(hull_files.Occupancy(res.frame));
+  const SurfaceCloud surface = LoadSurfaceCloud(hull_files.Surface(res.frame));
   TemplateMesh mesh;
   std::error_code ec;
-  if (options.with_mesh && fs::exists(base + ".ply", ec)) {
-    const HullMesh m = LoadMesh(base + ".ply");
+  if (options.with_mesh && fs::exists(hull_files.Mesh(res.frame), ec)) {
+    const HullMesh m = LoadMesh(hull_files.Mesh(res.frame));
     mesh.vertices = m.vertices;
     mesh.triangles = m.triangles;
   }
@@ -288,7 +283,7 @@ ScanSessionResult BuildSessionTemplate(const std::string& session_dir, const Sca
   step(3);
 
   // The outputs.
-  res.template_path = options.out.empty() ? session_dir + "/template/template.json" : options.out;
+  res.template_path = options.out.empty() ? SessionLayout(session_dir).TemplatePath() : options.out;
   res.out_dir = fs::path(res.template_path).parent_path().string();
   if (res.out_dir.empty()) res.out_dir = ".";
   fs::create_directories(res.out_dir, ec);

@@ -3,8 +3,8 @@
 # interface runs every frame in one process. MPI's headers stay in mpi_frame_runner.cpp.
 # The product's stages (key, carve, track) are here too: the commands and the batch use them.
 set(HULLCAP_DISTRIBUTED_SOURCES
-  fingerprint.cpp frame_ledger.cpp frame_schedule.cpp wire_format.cpp thread_limit.cpp unit_executor.cpp
-  frame_runner.cpp shared_work.cpp session_digest_stage.cpp key_stage.cpp carve_stage.cpp track_stage.cpp)
+  frame_ledger.cpp frame_schedule.cpp wire_format.cpp thread_limit.cpp unit_executor.cpp
+  frame_runner.cpp shared_work.cpp stage_task.cpp session_digest_stage.cpp)
 if(HULLCAP_WITH_MPI)
   list(APPEND HULLCAP_DISTRIBUTED_SOURCES mpi_frame_runner.cpp)
 endif()

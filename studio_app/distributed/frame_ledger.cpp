@@ -3,7 +3,8 @@
 #include "common/atomic_file.h"
 #include "common/json_integer.h"
 #include "common/input_error.h"
-#include "studio_app/distributed/fingerprint.h"
+#include "session/session_layout.h"
+#include "common/fingerprint.h"
 
 #include <nlohmann/json.hpp>
 
@@ -18,12 +19,6 @@ using nlohmann::json;
 
 namespace {
 constexpr const char* kFormat = "hullcap-frame-record/1";
-
-std::string FrameName(int frame) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%06d", frame);
-  return buf;
-}
 
 std::string StripSlashes(std::string dir) {
   while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
@@ -49,16 +44,6 @@ FrameStatus ParseStatus(const std::string& s, const std::string& source) {
   throw InputError(source + ": field 'status' must be \"ok\" or \"flagged\", not \"" + s + "\"");
 }
 }  // namespace
-
-const char* ToString(FrameStatus status) {
-  switch (status) {
-    case FrameStatus::kOk: return "ok";
-    case FrameStatus::kFlagged: return "flagged";
-    case FrameStatus::kFailed: return "failed";
-    case FrameStatus::kMissing: return "missing";
-  }
-  return "?";
-}
 
 std::string LedgerPath(const std::string& ledger_dir, int frame) {
   return StripSlashes(ledger_dir) + "/" + FrameName(frame) + ".json";
@@ -159,12 +144,6 @@ std::string CheckLedgerEntry(const FrameTask& task, int frame, const std::string
   }
   if (entry) *entry = std::move(e);
   return "";
-}
-
-std::string OutputPath(const std::string& base_dir, const std::string& path) {
-  const std::string stored = StoredPath(base_dir, path);
-  if (stored != path) return stored;
-  return std::filesystem::absolute(path).string();
 }
 
 }  // namespace hullcap::distributed

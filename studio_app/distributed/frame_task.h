@@ -15,41 +15,19 @@
 //     distributed run writes the same bytes as a single process.
 #pragma once
 
+#include "session/frame_stage.h"
+
 #include <functional>
 #include <string>
 #include <vector>
 
 namespace hullcap::distributed {
 
-enum class FrameStatus {
-  kOk,       // computed, outputs written
-  kFlagged,  // an expected bad outcome (missing camera, empty silhouette, no convergence): outputs and
-             // record written, the frame counts as done; the record says what went wrong
-  kFailed,   // run() threw (full disk, unreadable model): nothing recorded, the next run retries it
-  kMissing,  // not computed in this run and no valid result from an earlier run (the run was stopped)
-};
-const char* ToString(FrameStatus status);
-
-// What run(frame) returns.
-struct FrameOutcome {
-  FrameStatus status = FrameStatus::kOk;  // kOk or kFlagged
-  std::string record_json = "{}";         // one JSON value (compact or not); the frame's summary entry
-  std::string message;                    // a sentence naming the frame when flagged
-  std::vector<std::string> outputs;       // every file the frame wrote (absolute, or relative to base_dir)
-};
-
-// An output path for FrameOutcome::outputs: relative to base_dir when it lies in it (as a path that
-// starts with base_dir), else absolute (a relative path would otherwise be read as relative to base_dir).
-std::string OutputPath(const std::string& base_dir, const std::string& path);
-
-// One frame's result as assembled by the coordinator, in frame order.
-struct FrameRecord {
-  int frame = 0;
-  FrameStatus status = FrameStatus::kMissing;
-  std::string record_json;  // from run() (this run) or from the frame's ledger entry (an earlier run)
-  std::string message;
-  bool computed = false;    // computed in this run (false: valid from an earlier run, or missing)
-};
+// The frame statuses, outcomes and records are the stage interface's (session/frame_stage.h).
+using hullcap::FrameOutcome;
+using hullcap::FrameRecord;
+using hullcap::FrameStatus;
+using hullcap::OutputPath;
 
 struct FrameTask {
   std::string stage;     // "key", "carve", "track", ...; names the task in messages and ledger entries

@@ -2,8 +2,10 @@
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
-#include "studio_app/distributed/fingerprint.h"
+#include "session/session_layout.h"
+#include "common/fingerprint.h"
 #include "studio_app/distributed/frame_ledger.h"
+#include "studio_app/distributed/stage_task.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -17,12 +19,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-std::string FrameName(int frame) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%06d", frame);
-  return buf;
-}
-
 std::uint64_t PixelHash(const cv::Mat& image) {
   std::uint64_t h = HashBytes(&image.rows, sizeof image.rows, std::uint64_t(image.cols));
   for (int y = 0; y < image.rows; ++y) h = HashBytes(image.ptr(y), image.cols * image.elemSize(), h);
@@ -38,72 +34,78 @@ std::vector<int> SessionFrames(const Session& session) {
   return frames;
 }
 
-FrameTask MakeDigestTask(std::shared_ptr<const Session> session, const DigestOptions& options) {
+SessionDigestStage::SessionDigestStage(std::shared_ptr<const Session> session, const DigestOptions& options)
+    : session_(std::move(session)) {
   if (const std::string why = options.Check(); !why.empty()) throw InputError("digest options: " + why);
-  const std::string out_dir = options.out_dir.empty() ? session->dir() + "/digest" : options.out_dir;
-  FrameTask task;
-  task.stage = "digest";
-  task.base_dir = session->dir();
-  task.ledger_dir = out_dir + "/frame_records";
-  task.output_dirs = {out_dir};
-  task.fingerprint = [session](int frame) {
-    Fingerprint fp(session->dir());
-    fp.Add("stage", "digest/1");
-    for (int c = 0; c < session->rig().CameraCount(); ++c) fp.AddFile(session->FramePath(c, frame));
-    return fp.Digest();
-  };
-  task.run = [session, out_dir](int frame) {
-    FrameOutcome out;
-    json cameras = json::array();
-    std::vector<std::string> problems;
-    for (int c = 0; c < session->rig().CameraCount(); ++c) {
-      std::string error;
-      const cv::Mat img = session->ReadFrame(c, frame, &error);
-      json cam{{"camera", session->rig().cameras[std::size_t(c)].name}};
-      if (img.empty()) {
-        cam["status"] = "bad";
-        cam["problem"] = error;
-        problems.push_back(error);
-      } else {
-        const cv::Scalar m = cv::mean(img);
-        cam["status"] = "ok";
-        cam["pixels"] = HexDigest(PixelHash(img));
-        cam["mean_bgr"] = {m[0], m[1], m[2]};
-      }
-      cameras.push_back(std::move(cam));
+  out_dir_ = options.out_dir.empty() ? session_->dir() + "/digest" : options.out_dir;
+  frames_ = SessionFrames(*session_);
+}
+
+std::string SessionDigestStage::base_dir() const { return session_->dir(); }
+std::string SessionDigestStage::records_dir() const { return FrameRecordsDir(out_dir_); }
+
+FrameInputs SessionDigestStage::Inputs(int frame) const {
+  FrameInputs in;
+  in.Value("stage", "digest/1");
+  for (int c = 0; c < session_->rig().CameraCount(); ++c) in.File(session_->FramePath(c, frame));
+  return in;
+}
+
+FrameOutcome SessionDigestStage::Run(int frame) const {
+  FrameOutcome out;
+  json cameras = json::array();
+  std::vector<std::string> problems;
+  for (int c = 0; c < session_->rig().CameraCount(); ++c) {
+    std::string error;
+    const cv::Mat img = session_->ReadFrame(c, frame, &error);
+    json cam{{"camera", session_->rig().cameras[std::size_t(c)].name}};
+    if (img.empty()) {
+      cam["status"] = "bad";
+      cam["problem"] = error;
+      problems.push_back(error);
+    } else {
+      const cv::Scalar m = cv::mean(img);
+      cam["status"] = "ok";
+      cam["pixels"] = HexDigest(PixelHash(img));
+      cam["mean_bgr"] = {m[0], m[1], m[2]};
     }
-    json rec{{"frame", frame}, {"cameras", std::move(cameras)}};
-    if (!problems.empty()) {
-      out.status = FrameStatus::kFlagged;
-      out.message = "frame " + std::to_string(frame) + ": " + problems.front() +
-                    (problems.size() > 1 ? " (and " + std::to_string(problems.size() - 1) + " more)" : "");
+    cameras.push_back(std::move(cam));
+  }
+  json rec{{"frame", frame}, {"cameras", std::move(cameras)}};
+  if (!problems.empty()) {
+    out.status = FrameStatus::kFlagged;
+    out.message = "frame " + std::to_string(frame) + ": " + problems.front() +
+                  (problems.size() > 1 ? " (and " + std::to_string(problems.size() - 1) + " more)" : "");
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir_, ec);
+  const std::string path = out_dir_ + "/" + FrameName(frame) + ".json";
+  WriteFileAtomically(path, rec.dump(1) + "\n");
+  out.outputs.push_back(path);
+  out.record_json = rec.dump();
+  return out;
+}
+
+void SessionDigestStage::Finish(const std::vector<FrameRecord>& records) {
+  json frames = json::array(), flagged = json::array(), missing = json::array();
+  for (const FrameRecord& r : records) {
+    if (r.status == FrameStatus::kOk || r.status == FrameStatus::kFlagged) {
+      frames.push_back(json::parse(r.record_json));
+      if (r.status == FrameStatus::kFlagged) flagged.push_back({{"frame", r.frame}, {"problem", r.message}});
+    } else {
+      missing.push_back({{"frame", r.frame}, {"status", ToString(r.status)}, {"problem", r.message}});
     }
-    std::error_code ec;
-    fs::create_directories(out_dir, ec);
-    const std::string path = out_dir + "/" + FrameName(frame) + ".json";
-    WriteFileAtomically(path, rec.dump(1) + "\n");
-    out.outputs.push_back(path);
-    out.record_json = rec.dump();
-    return out;
-  };
-  task.finish = [session, out_dir](const std::vector<FrameRecord>& records) {
-    json frames = json::array(), flagged = json::array(), missing = json::array();
-    for (const FrameRecord& r : records) {
-      if (r.status == FrameStatus::kOk || r.status == FrameStatus::kFlagged) {
-        frames.push_back(json::parse(r.record_json));
-        if (r.status == FrameStatus::kFlagged) flagged.push_back({{"frame", r.frame}, {"problem", r.message}});
-      } else {
-        missing.push_back({{"frame", r.frame}, {"status", ToString(r.status)}, {"problem", r.message}});
-      }
-    }
-    json j{{"format", "hullcap-digest/1"}, {"frames", std::move(frames)}, {"flagged", std::move(flagged)},
-           {"not_done", std::move(missing)}};
-    std::error_code ec;
-    fs::create_directories(out_dir, ec);
-    WriteFileAtomically(out_dir + "/digest.json", j.dump(1) + "\n");
-    WriteFileAtomically(out_dir + "/digest_options.json", json{{"out_dir", out_dir}}.dump(1) + "\n");
-  };
-  return task;
+  }
+  json j{{"format", "hullcap-digest/1"}, {"frames", std::move(frames)}, {"flagged", std::move(flagged)},
+         {"not_done", std::move(missing)}};
+  std::error_code ec;
+  fs::create_directories(out_dir_, ec);
+  WriteFileAtomically(out_dir_ + "/digest.json", j.dump(1) + "\n");
+  WriteFileAtomically(out_dir_ + "/digest_options.json", json{{"out_dir", out_dir_}}.dump(1) + "\n");
+}
+
+FrameTask MakeDigestTask(std::shared_ptr<const Session> session, const DigestOptions& options) {
+  return StageTask(std::make_shared<SessionDigestStage>(std::move(session), options));
 }
 
 }  // namespace hullcap::distributed

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "session/session.h"
+#include "session/frame_stage.h"
 #include "studio_app/distributed/frame_task.h"
 
 #include <memory>
@@ -17,6 +18,24 @@ namespace hullcap::distributed {
 struct DigestOptions {
   std::string out_dir;         // empty = <session>/digest
   std::string Check() const;   // empty when valid
+};
+
+class SessionDigestStage final : public FrameStage {
+ public:
+  SessionDigestStage(std::shared_ptr<const Session> session, const DigestOptions& options = {});
+  std::string name() const override { return "digest"; }
+  const std::vector<int>& frames() const override { return frames_; }
+  std::string base_dir() const override;
+  std::string records_dir() const override;
+  std::vector<std::string> output_dirs() const override { return {out_dir_}; }
+  FrameInputs Inputs(int frame) const override;
+  FrameOutcome Run(int frame) const override;
+  void Finish(const std::vector<FrameRecord>& records) override;
+
+ private:
+  std::shared_ptr<const Session> session_;
+  std::string out_dir_;
+  std::vector<int> frames_;
 };
 
 // Per frame: <out_dir>/<frame, 6 digits>.json, the frame record in <out_dir>/frame_records/, and at

@@ -8,7 +8,7 @@ add_executable(distributed_probe distributed_probe.cpp)
 target_link_libraries(distributed_probe PRIVATE hullcap_distributed_probe CLI11::CLI11)
 
 hullcap_add_test(distributed_test
-  SOURCES fingerprint_test.cpp frame_ledger_test.cpp frame_schedule_test.cpp wire_format_test.cpp
+  SOURCES frame_ledger_test.cpp frame_schedule_test.cpp wire_format_test.cpp
           frame_runner_test.cpp session_digest_stage_test.cpp
   DEPS hullcap_distributed_probe nlohmann_json::nlohmann_json opencv_core
   LABELS distributed)
@@ -39,3 +39,9 @@ endif()
 hullcap_add_test(distributed_key_models_test SOURCES key_models_test.cpp
   DEPS hullcap_distributed hullcap_keying hullcap_session opencv_core opencv_imgproc opencv_imgcodecs
   LABELS distributed)
+# The stages chained in memory against the same stages through the session's files.
+hullcap_add_test(stage_chain_test SOURCES stage_chain_test.cpp
+  DEPS hullcap_distributed hullcap_keying hullcap_carve hullcap_icp hullcap_skeleton hullcap_sim hullcap_session
+       hullcap_test_support opencv_core opencv_imgcodecs
+  LABELS distributed TIMEOUT 300)
+target_include_directories(stage_chain_test PRIVATE ${PROJECT_SOURCE_DIR})

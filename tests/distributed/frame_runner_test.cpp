@@ -4,7 +4,7 @@
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
-#include "studio_app/distributed/fingerprint.h"
+#include "common/fingerprint.h"
 #include "studio_app/distributed/frame_ledger.h"
 #include "tests/distributed/probe_task.h"
 #include "tests/distributed/test_dirs.h"

@@ -2,7 +2,7 @@
 
 #include "common/atomic_file.h"
 #include "rigs/ring_rig.h"
-#include "studio_app/distributed/fingerprint.h"
+#include "common/fingerprint.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>

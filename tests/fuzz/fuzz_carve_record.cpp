@@ -1,6 +1,6 @@
-// Fuzz target: a frame entry of carve.json, the carve summary (CarveRecordFromJson).
+// Fuzz target: a frame entry of carve.json, the carve summary (FrameCarveRecordFromJson).
 // Contract: the text parses or is refused with InputError; nothing else may escape.
-#include "studio_app/distributed/carve_stage.h"
+#include "carve/session_carver.h"
 
 #include "common/input_error.h"
 
@@ -11,7 +11,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    hullcap::distributed::CarveRecordFromJson(text, "fuzz/hulls/carve.json frame entry");
+    hullcap::FrameCarveRecordFromJson(text, "fuzz/hulls/carve.json frame entry");
   } catch (const hullcap::InputError&) {
   }
   return 0;

@@ -1,4 +1,4 @@
-#include "studio_app/distributed/fingerprint.h"
+#include "common/fingerprint.h"
 
 #include <sys/stat.h>
 
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <vector>
 
-namespace hullcap::distributed {
+namespace hullcap {
 
 namespace {
 constexpr std::uint64_t kMul = 0x9E3779B97F4A7C15ull;
@@ -138,4 +138,4 @@ Fingerprint& Fingerprint::AddFileContents(const std::string& path) {
 
 std::string Fingerprint::Digest() const { return HexDigest(Mix64(state_)); }
 
-}  // namespace hullcap::distributed
+}  // namespace hullcap

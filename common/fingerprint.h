@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <string>
 
-namespace hullcap::distributed {
+namespace hullcap {
 
 // 64-bit hash of bytes (deterministic across runs and machines of the same byte order).
 std::uint64_t HashBytes(const void* data, std::size_t size, std::uint64_t seed = 0);
@@ -48,4 +48,4 @@ class Fingerprint {
   std::uint64_t state_;
 };
 
-}  // namespace hullcap::distributed
+}  // namespace hullcap

@@ -1,4 +1,4 @@
-#include "studio_app/distributed/fingerprint.h"
+#include "common/fingerprint.h"
 
 #include "common/atomic_file.h"
 #include "tests/distributed/test_dirs.h"
@@ -10,10 +10,10 @@
 #include <set>
 #include <thread>
 
-namespace hullcap::distributed {
+namespace hullcap {
 namespace {
 
-using testing::ScratchDir;
+using distributed::testing::ScratchDir;
 
 std::string RandomBytes(std::size_t n, unsigned seed) {
   std::mt19937 rng(seed);
@@ -82,4 +82,4 @@ TEST(FingerprintTest, ContentFingerprintsAgreeAcrossMountPoints) {
 }
 
 }  // namespace
-}  // namespace hullcap::distributed
+}  // namespace hullcap

@@ -1,0 +1,135 @@
+#include "icp/track_stage.h"
+
+#include "common/input_error.h"
+#include "session/session.h"
+#include "session/session_layout.h"
+#include "skeleton/template_io.h"
+
+#include <filesystem>
+
+namespace hullcap {
+
+namespace {
+namespace fs = std::filesystem;
+
+std::string Relative(const std::string& path, const std::string& base) {
+  std::error_code ec;
+  const fs::path rel = fs::relative(path, base, ec);
+  if (ec || rel.empty() || rel.string().rfind("..", 0) == 0) return path;
+  return rel.string();
+}
+}  // namespace
+
+TrackStage::TrackStage(std::shared_ptr<const Session> session, const std::string& template_path,
+                       const TrackOptions& options, StageIo io)
+    : session_(std::move(session)), template_path_(template_path), options_(options), io_(io),
+      created_(std::chrono::steady_clock::now()) {
+  if (const std::string problem = options.Check(); !problem.empty()) throw InputError("track options: " + problem);
+  const std::string dir = session_->dir();
+  body_ = std::make_shared<const BodyTemplate>(LoadTemplate(template_path));
+  model_ = std::make_shared<const IcpModel>(IcpModel::Prepare(*body_, options.model));
+  const int first = options.first_frame < 0 ? session_->first_frame() : options.first_frame;
+  if (first < session_->first_frame() || first >= session_->end_frame())
+    throw InputError("track: first frame " + std::to_string(first) + " is outside the session's frames " +
+                     std::to_string(session_->first_frame()) + ".." + std::to_string(session_->end_frame() - 1) + ".");
+  const int end =
+      options.frame_count < 0 ? session_->end_frame() : std::min(session_->end_frame(), first + options.frame_count);
+  for (int f = first; f < end; ++f) frames_.push_back(f);
+  out_dir_ = TrackOutDir(dir, options);
+  hull_dir_ = TrackHullDir(dir, options);
+  options_json_ = TrackOptionsToJson(options);
+}
+
+std::string TrackStage::base_dir() const { return session_->dir(); }
+std::string TrackStage::records_dir() const { return FrameRecordsDir(out_dir_); }
+
+FrameInputs TrackStage::Inputs(int frame) const {
+  const HullFiles hulls(hull_dir_);
+  FrameInputs in;
+  in.Value("options", options_json_);
+  in.File(template_path_);
+  in.File(hulls.Surface(frame));
+  in.File(hulls.Occupancy(frame));
+  return in;
+}
+
+HullSurfaceFrame TrackStage::ReadHull(int frame) const {
+  HullSurfaceFrame h;
+  h.frame = frame;
+  std::string file;
+  if (LoadHullSurface(hull_dir_, frame, &h.points, &h.normals, &file, &h.problem)) h.source = Relative(file, session_->dir());
+  return h;
+}
+
+TrackedFrame TrackStage::Track(const HullSurfaceFrame& hull, const BodyPose* start) const {
+  TrackedFrame t;
+  t.frame = hull.frame;
+  const KinematicModel& km = model_->kinematics();
+  if (hull.problem.empty()) {
+    t.hull = hull.source;
+    t.fit = FitFrame(*model_, hull.points, hull.normals, options_.fit, start);
+  } else {
+    t.fit.status = FitStatus::kFailed;
+    t.fit.reason = hull.problem;
+    t.fit.pose = NeutralPose(km);
+    t.fit.segments.resize(km.JointCount());
+  }
+  return t;
+}
+
+std::string TrackStage::WritePose(const TrackedFrame& frame) const {
+  std::error_code ec;
+  fs::create_directories(out_dir_, ec);
+  const std::string path = TrackingFiles(out_dir_).Frame(frame.frame);
+  SaveTrackedFrame(model_->kinematics(), frame, path);
+  return path;
+}
+
+FrameOutcome TrackStage::Run(int frame) const {
+  if (io_ != StageIo::kFiles) throw InputError("the track stage was built for frames in memory; it writes no files");
+  if (options_.from_previous)
+    throw InputError("track: --from-previous starts each frame from the previous frame's pose, so its frames cannot "
+                     "be computed independently; it runs in one process without the frame runner.");
+  const TrackedFrame t = Track(ReadHull(frame));
+  FrameOutcome outcome;
+  outcome.outputs = {OutputPath(session_->dir(), WritePose(t))};
+  outcome.record_json = TrackedFrameRecordJson(t);
+  if (t.fit.status != FitStatus::kOk) {
+    outcome.status = FrameStatus::kFlagged;
+    outcome.message = "track frame " + std::to_string(frame) + " " + ToString(t.fit.status) + ": " + t.fit.reason;
+  }
+  return outcome;
+}
+
+void TrackStage::WriteSummary(const std::vector<TrackedFrame>& frames, double seconds) const {
+  WriteTrackSummary(model_->kinematics(), frames, session_->dir(), template_path_, body_->provenance,
+                    session_->info().fps, options_, seconds);
+}
+
+void TrackStage::Finish(const std::vector<FrameRecord>& records) {
+  result_ = TrackSessionResult();
+  result_.out_dir = out_dir_;
+  for (const FrameRecord& r : records) {
+    if (r.status == FrameStatus::kOk || r.status == FrameStatus::kFlagged) {
+      result_.frames.push_back(TrackedFrameFromRecord(r.record_json, "track frame " + std::to_string(r.frame)));
+      continue;
+    }
+    TrackedFrame t;  // not finished in this run: failed, with the reason, as a missing hull is reported
+    t.frame = r.frame;
+    t.fit.status = FitStatus::kFailed;
+    t.fit.reason = "frame " + std::to_string(r.frame) + " was not tracked (" +
+                   (r.message.empty() ? std::string("the run stopped") : r.message) + "); run the command again";
+    t.fit.pose = NeutralPose(model_->kinematics());
+    result_.frames.push_back(std::move(t));
+  }
+  for (const TrackedFrame& t : result_.frames) {
+    result_.ok += t.fit.status == FitStatus::kOk;
+    result_.poor += t.fit.status == FitStatus::kPoor;
+    result_.failed += t.fit.status == FitStatus::kFailed;
+    result_.missing_hulls += t.hull.empty();
+  }
+  result_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - created_).count();
+  WriteSummary(result_.frames, result_.seconds);
+}
+
+}  // namespace hullcap

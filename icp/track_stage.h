@@ -1,0 +1,84 @@
+// The track stage (session/frame_stage.h): per frame the body template fitted to the frame's hull
+// (hierarchical_icp.h), its pose written to <session>/tracking/<frame>.json, and at the end the
+// session's summary files (tracking.json, joints.csv, angles.csv, track_options.json) from the frames'
+// records in frame order. `hullcap track`, `hullcap batch --stages track` and TrackSession run it;
+// the live studio calls Track() on a hull in memory.
+#pragma once
+
+#include "icp/icp_model.h"
+#include "icp/track_session.h"
+#include "icp/tracking_io.h"
+#include "session/frame_stage.h"
+#include "skeleton/body_template.h"
+
+#include <Eigen/Core>
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hullcap {
+
+class Session;
+
+// One frame's hull surface as the tracker takes it: points with unit outward normals, world metres.
+struct HullSurfaceFrame {
+  int frame = 0;
+  std::vector<Eigen::Vector3f> points, normals;
+  std::string source;   // where it came from, relative to the session folder ("" when there is none)
+  std::string problem;  // a sentence when there is no usable hull (the frame then fails)
+};
+
+class TrackStage final : public FrameStage {
+ public:
+  // Loads the template and prepares its model once. Throws InputError for bad options, an unreadable
+  // template or a first frame outside the session. With options.from_previous the frames depend on
+  // each other: Run() refuses (TrackSession runs them in order through Track()).
+  TrackStage(std::shared_ptr<const Session> session, const std::string& template_path, const TrackOptions& options,
+             StageIo io = StageIo::kFiles);
+
+  // In memory: the fit of one frame's hull (from `start` when given); a hull with a problem is a
+  // failed frame with that reason.
+  TrackedFrame Track(const HullSurfaceFrame& hull, const BodyPose* start = nullptr) const;
+  // The file source: <hulls>/<frame>_surface.ply, else the surface of <hulls>/<frame>.occ.
+  HullSurfaceFrame ReadHull(int frame) const;
+  // The file sink: <tracking>/<frame>.json (atomically); returns its path.
+  std::string WritePose(const TrackedFrame& frame) const;
+
+  // FrameStage
+  std::string name() const override { return "track"; }
+  const std::vector<int>& frames() const override { return frames_; }
+  std::string base_dir() const override;
+  std::string records_dir() const override;
+  std::vector<std::string> output_dirs() const override { return {out_dir_}; }
+  FrameInputs Inputs(int frame) const override;
+  FrameOutcome Run(int frame) const override;
+  bool concurrent_frames() const override { return true; }  // FitFrame is single-threaded and pure
+  void Finish(const std::vector<FrameRecord>& records) override;
+
+  const IcpModel& model() const { return *model_; }
+  const BodyTemplate& body() const { return *body_; }
+  const TrackOptions& options() const { return options_; }
+  const std::string& template_path() const { return template_path_; }
+  const std::string& out_dir() const { return out_dir_; }
+  // After Finish: every frame in frame order (frames without a result failed, with the reason).
+  const TrackSessionResult& result() const { return result_; }
+  // The summary files from the frames in frame order; seconds: the run's wall-clock time.
+  void WriteSummary(const std::vector<TrackedFrame>& frames, double seconds) const;
+
+ private:
+  std::shared_ptr<const Session> session_;
+  std::string template_path_;
+  TrackOptions options_;
+  StageIo io_;
+  std::string options_json_;
+  std::shared_ptr<const BodyTemplate> body_;
+  std::shared_ptr<const IcpModel> model_;
+  std::string hull_dir_, out_dir_;
+  std::vector<int> frames_;
+  std::chrono::steady_clock::time_point created_;
+  TrackSessionResult result_;
+};
+
+}  // namespace hullcap
