@@ -290,20 +290,27 @@ def _first_line_difference(ta, tb):
     return None
 
 
-def _read_text(pa, pb):
+ROOT_LABEL = "the run's folder in absolute paths"
+
+
+def _read_text(pa, pb, roots, masked):
+    """Both files as text, each run's folder replaced by <root> (noted in masked when it was there)."""
     with open(pa, "rb") as fa, open(pb, "rb") as fb:
-        return fa.read().decode("utf-8", "surrogateescape"), fb.read().decode("utf-8", "surrogateescape")
+        ta, tb = fa.read().decode("utf-8", "surrogateescape"), fb.read().decode("utf-8", "surrogateescape")
+    sa, sb = roots.a_text(ta), roots.b_text(tb)
+    if (sa != ta or sb != tb) and roots.a != roots.b:
+        masked.add(ROOT_LABEL)
+    return sa, sb
 
 
 def compare_json(pa, pb, rel, roots):
-    ta, tb = _read_text(pa, pb)
-    ta, tb = roots.a_text(ta), roots.b_text(tb)
+    masked = set()
+    ta, tb = _read_text(pa, pb, roots, masked)
     rules = field_rules(rel)
     try:
         ja, jb = json.loads(ta), json.loads(tb)
     except ValueError as e:
-        return compare_text_strings(ta, tb, rel, f"not JSON ({e}); ")
-    masked = set()
+        return compare_text_strings(ta, tb, rel, masked, f"not JSON ({e}); ")
     d = _json_walk(ja, jb, [], rules, masked)
     if d:
         return False, masked, d
@@ -315,15 +322,14 @@ def compare_json(pa, pb, rel, roots):
 
 
 def compare_csv(pa, pb, rel, roots):
-    ta, tb = _read_text(pa, pb)
-    ta, tb = roots.a_text(ta), roots.b_text(tb)
+    masked = set()
+    ta, tb = _read_text(pa, pb, roots, masked)
     rules = field_rules(rel)
     ra, rb = list(csv.reader(io.StringIO(ta))), list(csv.reader(io.StringIO(tb)))
     if not ra or not rb or ra[0] != rb[0]:
-        return compare_text_strings(ta, tb, rel, "header: " if ra and rb else "")
+        return compare_text_strings(ta, tb, rel, masked, "header: " if ra and rb else "")
     header = ra[0]
     skip = {i for i, name in enumerate(header) if ignored_field([name], rules)}
-    masked = set()
     for line, (x, y) in enumerate(zip(ra, rb), start=1):
         if x == y:
             continue
@@ -345,8 +351,7 @@ def compare_csv(pa, pb, rel, roots):
     return True, masked, None
 
 
-def compare_text_strings(ta, tb, rel, prefix=""):
-    masked = set()
+def compare_text_strings(ta, tb, rel, masked, prefix=""):
     for name, files, pattern, repl, _ in IGNORED_TEXT:
         if matches(rel, (files,)):
             found_a = [m.group(0) for m in re.finditer(pattern, ta)]
@@ -361,8 +366,9 @@ def compare_text_strings(ta, tb, rel, prefix=""):
 
 
 def compare_text(pa, pb, rel, roots):
-    ta, tb = _read_text(pa, pb)
-    return compare_text_strings(roots.a_text(ta), roots.b_text(tb), rel)
+    masked = set()
+    ta, tb = _read_text(pa, pb, roots, masked)
+    return compare_text_strings(ta, tb, rel, masked)
 
 
 def _masked_bytes(unit, spans):
@@ -476,10 +482,11 @@ def compare_one(a, b, rel, roots):
     if cmp not in (compare_raw, compare_index) and same_bytes(pa, pb):
         return "identical", set(), None
     equal, masked, diff = cmp(pa, pb, rule_rel, roots)
+    if equal and not masked and cmp not in (compare_raw, compare_index):
+        # Bytes differ yet no masked field explains it: never call that equal.
+        return "different", masked, first_byte_difference(pa, pb)
     if equal:
-        if not masked:
-            masked = {"the run's folder in absolute paths"}
-        return "masked", masked, None
+        return ("masked" if masked else "identical"), masked, None
     return "different", masked, diff
 
 

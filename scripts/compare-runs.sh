@@ -15,6 +15,8 @@
 # The outputs are written to WORK/old and WORK/new and compared; each command's console output goes
 # to WORK/old.logs and WORK/new.logs, which are not compared (progress lines depend on speed).
 # HULLCAP_COMPARE_JOBS="demo sessions" (the default) chooses the jobs, e.g. "sessions" for a quick check.
+# The demo records in real time through the simulated cameras; a run whose recording missed frames
+# (a loaded machine) is repeated, up to HULLCAP_COMPARE_DEMO_ATTEMPTS (default 3) times.
 # Exit status: 0 when the outputs match, 1 when they differ, 2 when a job failed.
 set -euo pipefail
 if [ $# -lt 2 ]; then
@@ -35,7 +37,23 @@ done
 mkdir -p "$WORK"
 WORK=$(realpath "$WORK")
 
+DEMO_ATTEMPTS=${HULLCAP_COMPARE_DEMO_ATTEMPTS:-3}
+
 now() { date +%s.%N; }
+
+# recording_losses RUN: the sessions of a demo run that miss camera frames (empty when none do).
+recording_losses() {
+  python3 - "$1" <<'PY'
+import glob, json, os, sys
+lost = []
+for path in sorted(glob.glob(os.path.join(sys.argv[1], "sessions", "*", "session.json"))):
+    with open(path) as f:
+        capture = json.load(f).get("capture", {})
+    if capture.get("frames_missing", 0):
+        lost.append(f"{os.path.basename(os.path.dirname(path))}: {capture['frames_missing']} camera frames missing")
+print("; ".join(lost))
+PY
+}
 elapsed() { python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$1" "$2"; }
 
 # step LOGDIR NAME COMMAND...: runs one job step, its console output into LOGDIR/NAME.log.
@@ -59,7 +77,22 @@ run_jobs() {
   rm -rf "$out" "$logs"
   mkdir -p "$out" "$logs"
   if [[ " $JOBS " == *" demo "* ]]; then
-    step "$logs" demo "$hc" demo --out "$out/demo"
+    # The demo records through the simulated cameras in real time: on a loaded machine the recorder
+    # can miss framesets, and a run that lost frames is not comparable. Such a run is repeated.
+    local attempt=1
+    while true; do
+      step "$logs" demo "$hc" demo --out "$out/demo"
+      local lost
+      lost=$(recording_losses "$out/demo")
+      [ -z "$lost" ] && break
+      if [ "$attempt" -ge "$DEMO_ATTEMPTS" ]; then
+        echo "  the demo's recordings lost frames in $attempt runs ($lost): the machine is too loaded for the" \
+          "real-time recording; nothing compared" >&2
+        exit 2
+      fi
+      echo "  the demo's recordings lost frames ($lost), machine load $(cut -d' ' -f1 /proc/loadavg): running it again"
+      attempt=$((attempt + 1))
+    done
   fi
   if [[ " $JOBS " != *" sessions "* ]]; then
     return

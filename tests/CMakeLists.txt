@@ -16,3 +16,4 @@ add_subdirectory(functional)
 add_subdirectory(fuzz)
 add_subdirectory(package)  # the Debian package, unpacked and run (label "package")
 add_subdirectory(python)   # the Python reader, on a session made by hullcap
+add_subdirectory(scripts)  # scripts/compare-outputs.py on tiny trees
