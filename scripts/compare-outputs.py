@@ -262,7 +262,8 @@ def _json_walk(a, b, parts, rules, masked):
         if len(a) != len(b):
             return f"key {path}: {len(a)} vs {len(b)} elements"
         return None
-    if type(a) is not type(b) or a != b:
+    both_nan = isinstance(a, float) and isinstance(b, float) and a != a and b != b
+    if type(a) is not type(b) or (a != b and not both_nan):
         return f"key {path}: {short(a)} vs {short(b)}"
     return None
 
