@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The per-frame stage benchmarks of two builds side by side, in one run: old, new, old, new, ... so
 # that both see the same machine load. Prints per benchmark the median time of each build and the
-# ratio new/old (real time, and CPU time, which a shared machine disturbs less).
+# ratio new/old (real time, and CPU time, which a shared machine disturbs less; Google Benchmark's CPU
+# time is the calling thread's, except in the process_time benchmarks, which count every thread).
 #
 #   bash scripts/bench-side-by-side.sh OLD_BIN_DIR NEW_BIN_DIR
 #

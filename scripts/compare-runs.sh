@@ -10,7 +10,7 @@
 #   2. a second studio day (WORK/<old|new>/sessions) that runs the per-stage commands: a scan and a
 #      short performance of another performer (height, build, body seed, clothing, noise seed, hard
 #      shadows) and motion (squat_lift), `key`, `carve`, `scan`, `track`, `export` (every format, the
-#      filtered copies, a second rig naming), `report`, `export-video`, and `batch --stages
+#      filtered copies; Mixamo names, A-pose rest), `report`, `export-video`, and `batch --stages
 #      key,carve,track` over a copy of the same simulated performance.
 # The outputs are written to WORK/old and WORK/new and compared; each command's console output goes
 # to WORK/old.logs and WORK/new.logs, which are not compared (progress lines depend on speed).
