@@ -5,11 +5,13 @@
 // pose nearest a frame's true joint centres.
 #pragma once
 
+#include "carve/hull_surface.h"
 #include "icp/dof_shifting.h"
 #include "icp/point_tree.h"
 #include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "sim/motion.h"
+#include "sim/occupancy.h"
 #include "sim/performer.h"
 #include "skeleton/body_template.h"
 #include "skeleton/humanoid.h"
@@ -129,6 +131,18 @@ inline BodyTemplate GroundTruthTemplate(const sim::Performer& performer, const s
   const std::string problem = body.Check();
   if (!problem.empty()) throw InputError("ground-truth template: " + problem);
   return body;
+}
+
+// The ground-truth template of the default performer's scan: the true joint centres of its scan pose
+// and the surface of its true hull on a `voxel` grid over the default capture volume.
+inline BodyTemplate DefaultScanTruthTemplate(double voxel = 0.01) {
+  const sim::Performer performer{sim::PerformerOptions{}};
+  const sim::SimPose scan = sim::MotionPose(sim::Motion::kScanPose, performer, 0);
+  OccupancyGrid occ;
+  occ.grid = VoxelGrid::Over(CaptureVolume{}, voxel);
+  occ.occupied = sim::TrueOccupancy(performer.PosedMesh(scan), occ.grid);
+  const SurfaceCloud surface = ExtractSurface(occ);
+  return GroundTruthTemplate(performer, scan, surface.points, surface.normals, "true scan");
 }
 
 // The pose of `km` nearest the true joint centres of one frame (world metres by joint name): every

@@ -33,14 +33,8 @@ class StageChainTest : public ::testing::Test {
     dir_ = new fs::path(fs::temp_directory_path() / ("hullcap_stage_chain_" + std::to_string(::getpid())));
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
-    const sim::Performer performer{sim::PerformerOptions{}};
-    const sim::SimPose scan = sim::MotionPose(sim::Motion::kScanPose, performer, 0);
-    OccupancyGrid occ;
-    occ.grid = VoxelGrid::Over(CaptureVolume{}, 0.01);
-    occ.occupied = sim::TrueOccupancy(performer.PosedMesh(scan), occ.grid);
-    const SurfaceCloud surface = ExtractSurface(occ);
     template_path_ = new std::string((*dir_ / "template.json").string());
-    SaveTemplate(bench::GroundTruthTemplate(performer, scan, surface.points, surface.normals, "true scan"), *template_path_);
+    SaveTemplate(bench::DefaultScanTruthTemplate(), *template_path_);
 
     RingRigOptions ro;
     ro.width = 320;

@@ -99,14 +99,8 @@ class FilterAccuracyTest : public ::testing::Test {
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
     // The template: the simulator's true joint centres in the scan pose, its true hull's surface.
-    const sim::Performer performer{sim::PerformerOptions{}};
-    const sim::SimPose scan = sim::MotionPose(sim::Motion::kScanPose, performer, 0);
-    OccupancyGrid occ;
-    occ.grid = VoxelGrid::Over(CaptureVolume{}, 0.01);
-    occ.occupied = sim::TrueOccupancy(performer.PosedMesh(scan), occ.grid);
-    const SurfaceCloud surface = ExtractSurface(occ);
     *template_path_ = (*dir_ / "template.json").string();
-    SaveTemplate(bench::GroundTruthTemplate(performer, scan, surface.points, surface.normals, "true scan"), *template_path_);
+    SaveTemplate(bench::DefaultScanTruthTemplate(), *template_path_);
   }
   static void TearDownTestSuite() {
     if (!std::getenv("HULLCAP_KEEP_TEST_FILES")) fs::remove_all(*dir_);
