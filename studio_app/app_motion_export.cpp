@@ -10,6 +10,7 @@
 #include "studio_app/export/bvh_writer.h"
 #include "studio_app/export/export_rig.h"
 #include "studio_app/export/motion_tables.h"
+#include "studio_app/export/tracked_clip.h"
 
 #include <nlohmann/json.hpp>
 
@@ -100,17 +101,7 @@ MotionExportResult ExportTrackedFrames(const KinematicModel& km, const std::vect
   std::map<int, const TrackedFrame*> by_frame;
   for (const TrackedFrame& t : tracked) by_frame[t.frame] = &t;
 
-  exporting::AnimationClip clip;
-  clip.fps = fps;
-  clip.forward = km.world_from_fixed_neutral(0).linear().col(0);  // the root's X: the performer's front
-  for (int j = 0; j < km.JointCount(); ++j) {
-    exporting::ClipJoint cj;
-    cj.name = km.name(j);
-    cj.parent = km.parent(j);
-    cj.rest_position = km.world_from_fixed_neutral(j).translation();
-    cj.rest_end = km.world_from_fixed_neutral(j) * km.BoneEndLocal(j);
-    clip.joints.push_back(cj);
-  }
+  exporting::AnimationClip clip = exporting::TrackedClipSkeleton(km, fps);
   MotionExportResult res;
   res.out_dir = out_dir;
   std::vector<exporting::JointAngles> angles;
@@ -118,8 +109,6 @@ MotionExportResult ExportTrackedFrames(const KinematicModel& km, const std::vect
   for (int frame = first_frame; frame < first_frame + frame_count; ++frame) {
     auto it = by_frame.find(frame);
     const TrackedFrame* t = it == by_frame.end() ? nullptr : it->second;
-    exporting::ClipFrame cf;
-    cf.frame = frame;
     std::string why;
     if (!t) {
       why = "not tracked (no pose file)";
@@ -130,15 +119,15 @@ MotionExportResult ExportTrackedFrames(const KinematicModel& km, const std::vect
     } else if (int(t->fit.world_from_joint.size()) != km.JointCount()) {
       why = "the pose file holds no pose";
     }
+    exporting::ClipFrame cf;
+    cf.frame = frame;
+    if (why.empty()) cf = exporting::TrackedClipFrame(km, frame, t->fit.world_from_joint);
     cf.valid = why.empty();
     cf.status = !cf.valid ? why : t->fit.status == FitStatus::kOk ? "ok" : "poor: " + t->fit.reason;
     if (cf.valid) {
       ++res.valid;
       const FrameFit& f = t->fit;
-      cf.root_position = f.world_from_joint[0].translation();
       for (int j = 0; j < km.JointCount(); ++j) {
-        cf.world_rotation.emplace_back(f.world_from_joint[std::size_t(j)].linear() *
-                                       km.world_from_fixed_neutral(j).linear().transpose());
         exporting::JointAngles a;
         a.frame = frame;
         a.joint = km.name(j);

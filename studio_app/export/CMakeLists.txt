@@ -10,6 +10,9 @@ target_link_libraries(hullcap_export PUBLIC hullcap_session Eigen3::Eigen PRIVAT
 target_sources(hullcap_export PRIVATE derived_joints.cpp rest_pose.cpp joint_names.cpp bone_frames.cpp skin_weights.cpp
                gltf_writer.cpp fbx_writer.cpp export_rig.cpp)
 target_link_libraries(hullcap_export PRIVATE TinyGLTF::TinyGLTF)
+# The bridge from the tracked skeleton (tracked_clip.h): the template's kinematic model to a clip.
+target_sources(hullcap_export PRIVATE tracked_clip.cpp)
+target_link_libraries(hullcap_export PUBLIC hullcap_skeleton)
 
 # Joint-name profiles (profiles/*.json, docs/export.md), compiled in so the program needs no data
 # folder; editing a profile re-runs the configure step.
