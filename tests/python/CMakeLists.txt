@@ -19,3 +19,11 @@ add_test(NAME python_reader
 set_tests_properties(python_reader PROPERTIES
   FIXTURES_REQUIRED hullcap_python_sessions LABELS python TIMEOUT 120
   ENVIRONMENT "HULLCAP_TEST_DATA=${HULLCAP_PYTHON_DATA};HULLCAP_PYTHON_DIR=${PROJECT_SOURCE_DIR}/python;HULLCAP_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+
+# The skeleton stream's reference client (python/hullcap/stream.py) on what hullcap stream sends.
+add_test(NAME python_stream
+  COMMAND ${HULLCAP_PYTHON} -m unittest -v test_stream
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(python_stream PROPERTIES
+  FIXTURES_REQUIRED hullcap_python_sessions LABELS python TIMEOUT 120
+  ENVIRONMENT "HULLCAP_TEST_DATA=${HULLCAP_PYTHON_DATA};HULLCAP_PYTHON_DIR=${PROJECT_SOURCE_DIR}/python;HULLCAP_EXE=$<TARGET_FILE:hullcap>;PYTHONDONTWRITEBYTECODE=1")
