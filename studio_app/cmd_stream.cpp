@@ -56,7 +56,8 @@ void Stream(const StreamArgs& a) {
   const double session_fps = session.info().fps > 0 ? session.info().fps : 30.0;
   if (!a.quiet)
     std::cout << "streaming " << count << " frames of " << a.session << " (" << rig.description().joints.size()
-              << " joints, " << stream::SkeletonFrameBytes(rig.description().joints.size()) << "-byte frames) to "
+              << " joints, " << stream::EncodeSkeletonDescription(rig.description(), 0).size() << "-byte description, "
+              << stream::SkeletonFrameBytes(rig.description().joints.size()) << "-byte frames) to "
               << sender.target() << (a.loop ? ", looping (Ctrl-C stops)" : "") << std::endl;
 
   g_stop = false;
