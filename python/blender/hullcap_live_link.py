@@ -97,6 +97,15 @@ def _transform(position, wxyz):
     return Matrix.Translation(Vector(position)) @ Quaternion(wxyz).normalized().to_matrix().to_4x4()
 
 
+def _redraw_3d_views():
+    """Changes made from a timer are drawn at once, not at the next mouse move."""
+    wm = bpy.context.window_manager
+    for window in (wm.windows if wm else []):
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
+
+
 class LiveLink:
     """The socket, the skeleton it learnt and the armature it drives."""
 
@@ -175,6 +184,7 @@ class LiveLink:
                     newest = m
         if newest is not None:
             self.apply(newest)
+            _redraw_3d_views()
         return read
 
     def armature(self):

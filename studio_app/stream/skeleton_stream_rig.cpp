@@ -29,7 +29,7 @@ std::string StreamRigOptions::Check() const {
 }
 
 SkeletonStreamRig::SkeletonStreamRig(const KinematicModel& model, double fps, const StreamRigOptions& options)
-    : model_(&model), options_(options) {
+    : model_(model), options_(options) {
   if (const std::string e = options.Check(); !e.empty()) throw InputError("stream rig: " + e);
   rest_ = exporting::ParseRestPose(options.rest);
   skeleton_ = exporting::TrackedClipSkeleton(model, fps);
@@ -66,12 +66,12 @@ SkeletonFrame SkeletonStreamRig::Pose(int frame, std::int64_t timestamp_ns, Fram
   f.timestamp_ns = timestamp_ns;
   f.status = status;
   if (status == FrameStatus::kFailed) return f;
-  if (int(world_from_joint.size()) != model_->JointCount())
+  if (int(world_from_joint.size()) != model_.JointCount())
     throw InputError("stream rig: frame " + std::to_string(frame) + " has " + std::to_string(world_from_joint.size()) +
-                     " joint placements for a skeleton of " + std::to_string(model_->JointCount()) + ".");
+                     " joint placements for a skeleton of " + std::to_string(model_.JointCount()) + ".");
   // The export's own path for one frame: derived joints, rest pose and names (export_rig.h).
   exporting::AnimationClip clip = skeleton_;
-  clip.frames.push_back(exporting::TrackedClipFrame(*model_, frame, world_from_joint));
+  clip.frames.push_back(exporting::TrackedClipFrame(model_, frame, world_from_joint));
   const exporting::ExportRig rig = exporting::MakeExportRig(clip, rest_, options_.names);
   const exporting::ClipFrame& cf = rig.clip.frames[0];
   const std::vector<Eigen::Vector3d> positions = rig.clip.JointPositions(cf);
@@ -85,7 +85,7 @@ SkeletonFrame SkeletonStreamRig::Pose(int frame, std::int64_t timestamp_ns, Fram
 }
 
 SkeletonFrame SkeletonStreamRig::Frame(int frame, std::int64_t timestamp_ns, const FrameFit& fit) const {
-  const bool has_pose = fit.status != FitStatus::kFailed && int(fit.world_from_joint.size()) == model_->JointCount();
+  const bool has_pose = fit.status != FitStatus::kFailed && int(fit.world_from_joint.size()) == model_.JointCount();
   if (!has_pose) return Pose(frame, timestamp_ns, FrameStatus::kFailed, {});
   return Pose(frame, timestamp_ns, fit.status == FitStatus::kOk ? FrameStatus::kOk : FrameStatus::kPoor,
               fit.world_from_joint);

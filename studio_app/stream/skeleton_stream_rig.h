@@ -38,7 +38,7 @@ class SkeletonStreamRig {
                      const std::vector<Eigen::Isometry3d>& world_from_joint) const;
 
  private:
-  const KinematicModel* model_;
+  KinematicModel model_;  // a copy: the rig outlives whatever it was built from
   StreamRigOptions options_;
   exporting::RestPose rest_;
   exporting::AnimationClip skeleton_;           // the tracked clip's joints (no frames)

@@ -187,6 +187,7 @@ TEST_F(StreamCliTest, BadOptionsAreRefusedNamingThem) {
 // the add-on's timer function until the last frame has arrived (or 40 s passed) and compares.
 const char* kBlenderScript = R"PY(
 import bpy, sys, json, time, importlib.util
+sys.dont_write_bytecode = True  # no __pycache__ beside the add-on in the source tree
 argv = sys.argv[sys.argv.index('--') + 1:]
 addon_path, port, ready_path, expected_path = argv[0], int(argv[1]), argv[2], argv[3]
 spec = importlib.util.spec_from_file_location('hullcap_live_link', addon_path)
