@@ -22,6 +22,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -261,9 +262,14 @@ TEST_F(StreamCliTest, BlenderAddonDrivesAnArmatureFromTheStream) {
                           " -- " + HULLCAP_LIVE_LINK + " " + std::to_string(port) + " " + ready.string() + " " +
                           (dir_ / "expected.json").string() + " > " + log.string() + " 2>&1";
   int blender_rc = -1;
-  std::thread blender([&] { blender_rc = std::system(cmd.c_str()); });
+  std::atomic<bool> blender_done{false};
+  std::thread blender([&] {
+    blender_rc = std::system(cmd.c_str());
+    blender_done = true;
+  });
   // Wait for the add-on to listen (Blender's start-up; no time limit is asserted, 60 s at most).
-  for (int i = 0; i < 600 && !fs::exists(ready); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  for (int i = 0; i < 600 && !fs::exists(ready) && !blender_done; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   CommandRun r;
   if (fs::exists(ready)) r = Hullcap("stream " + dir_.string() + " --stream-to 127.0.0.1:" + std::to_string(port));
   blender.join();
