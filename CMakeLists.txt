@@ -35,6 +35,7 @@ add_subdirectory(skeleton)
 add_subdirectory(skeleton/scan)
 add_subdirectory(icp)
 add_subdirectory(icp/functional)
+add_subdirectory(live)
 add_subdirectory(studio_app)
 include(HullcapInstall)  # install rules and the Debian package (after the targets it installs)
 

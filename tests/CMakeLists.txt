@@ -13,6 +13,7 @@ add_subdirectory(calibration)
 add_subdirectory(keying)
 add_subdirectory(distributed)
 add_subdirectory(functional)
+add_subdirectory(live)
 add_subdirectory(fuzz)
 add_subdirectory(package)  # the Debian package, unpacked and run (label "package")
 add_subdirectory(python)   # the Python reader, on a session made by hullcap

@@ -1,0 +1,33 @@
+// How the live pipeline (live_pipeline.h) treats the framesets it is handed.
+#pragma once
+
+#include <string>
+
+namespace hullcap::live {
+
+// What happens to a frameset handed in while the entrance queue is full.
+enum class WhenFull {
+  kDrop,  // it is dropped whole and counted (live cameras: the newest frame cannot wait)
+  kWait,  // Push() waits for room (a recorded take where every frame must be processed)
+};
+const char* ToString(WhenFull when_full);
+
+struct LiveOptions {
+  // Framesets waiting at the entrance for the key stage. Small, so that a pipeline that falls behind
+  // drops whole framesets early instead of building latency.
+  int input_capacity = 2;
+  // Frames admitted and not yet out (waiting or in a stage). A frameset arriving when this many are
+  // in flight is dropped too: frames queued behind the slowest stage would only add latency. The
+  // default keeps each of the three stages busy and one frame ready for the slowest.
+  int max_in_flight = 4;
+  // Frames waiting between two stages (key -> carve, carve -> track). A full hand-off makes the
+  // stage before it wait, so frames are dropped only at the entrance, never half-processed.
+  int handoff_capacity = 1;
+  WhenFull when_full = WhenFull::kDrop;
+  // Start each frame's fit from the last frame's pose when that fit was ok; after a frame that was
+  // not ok the next starts from the template alone.
+  bool from_previous = true;
+  std::string Check() const;  // empty when valid, else a sentence naming the field
+};
+
+}  // namespace hullcap::live

@@ -1,0 +1,8 @@
+# Tests of the live pipeline (live/, docs/live.md) and the `hullcap live` command.
+add_library(hullcap_live_take STATIC live_take.cpp)
+target_include_directories(hullcap_live_take PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hullcap_live_take PUBLIC hullcap_sim hullcap_carve hullcap_skeleton hullcap_session
+  hullcap_test_support)
+
+hullcap_add_test(live_pipeline_test SOURCES live_pipeline_test.cpp
+  DEPS hullcap_live hullcap_live_take LABELS live TIMEOUT 300)
