@@ -33,4 +33,4 @@ target_link_libraries(hullcap PRIVATE opencv_videoio opencv_imgproc opencv_imgco
 # Every module library; a command uses the ones it needs (simulate-calibration: hullcap_sim_boards).
 target_link_libraries(hullcap PRIVATE hullcap_session hullcap_calibration hullcap_sim hullcap_sim_boards hullcap_keying
   hullcap_capture hullcap_carve hullcap_skeleton hullcap_scan hullcap_icp hullcap_functional hullcap_export hullcap_avatar
-  hullcap_report hullcap_distributed)
+  hullcap_report hullcap_distributed hullcap_live)

@@ -1,0 +1,325 @@
+// hullcap live: framesets through key -> carve -> track in memory, pipelined across frames
+// (live/live_pipeline.h), with figures at the end (docs/live.md). The source is a session played
+// back at its frame rate (--play; its frames read into memory first) or a simulated take filmed by
+// the in-process Aravis fake cameras (--simulated); headless for now.
+#include "studio_app/commands.h"
+
+#include "studio_app/app_data_dir.h"
+
+#include "capture/camera_array.h"
+#include "capture/keying/key_session.h"
+#include "capture/keying/key_stage.h"
+#include "carve/carve_stage.h"
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "icp/track_stage.h"
+#include "live/live_pipeline.h"
+#include "capture/pixel_format.h"
+#include "capture/session_playback.h"
+#include "rigs/rig_io.h"
+#include "rigs/ring_rig.h"
+#include "session/session.h"
+#include "sim/simulate.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <thread>
+#include <unistd.h>
+
+namespace hullcap::app {
+
+namespace {
+
+struct LiveCommand {
+  std::string play;
+  bool simulated = false;
+  std::string rig_file;  // --simulated: "" = the 16-camera 640x480 ring
+  int sim_frames = 30;
+  std::string sim_out;   // --simulated: where the take is rendered ("" = a temporary folder, removed)
+  std::string clean_plate;  // "" = the played session's own clean_plate/
+  std::string template_path;
+  double voxel = 0.01;
+  double duration = 10;
+  double fps = 0;  // 0 = the session's
+  int preload = 30;
+  int queue = 2;
+  int in_flight = 4;
+  bool wait = false;
+  bool from_template = false;
+  std::string stats;
+  bool no_window = false;
+  double progress = 2;
+};
+
+void CheckSameRig(const Session& played, const Session& plates) {
+  const auto& a = played.rig().cameras;
+  const auto& b = plates.rig().cameras;
+  bool same = a.size() == b.size();
+  for (std::size_t i = 0; same && i < a.size(); ++i)
+    same = a[i].name == b[i].name && a[i].width == b[i].width && a[i].height == b[i].height;
+  if (!same)
+    throw InputError("live: the clean-plate session " + plates.dir() + " was filmed with another rig than " +
+                     played.dir() + " (its cameras differ); use clean plates of the same rig.");
+}
+
+// The played session's frames, decoded into memory before the clock starts: PNG decoding is not
+// part of what a live camera delivers.
+std::vector<Frameset> Preload(const Session& session, int count) {
+  const int first = session.first_frame();
+  const int n = std::min(count, session.end_frame() - first);
+  if (n <= 0) throw InputError("live: the session " + session.dir() + " has no frames to play.");
+  std::vector<Frameset> frames(static_cast<std::size_t>(n));
+  const std::size_t cameras = session.rig().cameras.size();
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    frames[f].frame = first + int(f);
+    frames[f].cameras.resize(cameras);
+  }
+  tbb::parallel_for(std::size_t(0), std::size_t(n) * cameras, [&](std::size_t k) {
+    const std::size_t f = k / cameras, c = k % cameras;
+    frames[f].cameras[c] = keying::ReadCameraImage(session, int(c), frames[f].frame);
+  });
+  return frames;
+}
+
+using Seconds = std::chrono::duration<double>;
+live::LiveClock::duration Ticks(double seconds) {
+  return std::chrono::duration_cast<live::LiveClock::duration>(Seconds(seconds));
+}
+
+// Progress lines every few seconds while the source runs (from the source's own thread).
+class Progress {
+ public:
+  Progress(const live::LivePipeline& pipeline, double every)
+      : pipeline_(pipeline), every_(every), start_(live::LiveClock::now()), next_(start_ + Ticks(every)) {}
+  void Tick() {
+    if (every_ <= 0 || live::LiveClock::now() < next_) return;
+    const live::LiveResult r = pipeline_.Snapshot();
+    std::printf("  %5.1f s: %d in, %d processed (%d flagged), %d dropped, %.1f fps, latency p95 %.0f ms\n",
+                Seconds(live::LiveClock::now() - start_).count(), r.frames_in, r.frames_processed, r.frames_flagged,
+                r.frames_dropped, r.fps, r.latency_ms.p95);
+    std::fflush(stdout);
+    next_ += Ticks(every_);
+  }
+
+ private:
+  const live::LivePipeline& pipeline_;
+  double every_;
+  live::LiveClock::time_point start_, next_;
+};
+
+// --play: the preloaded frames handed in a loop on the wall clock's frame grid, as cameras would.
+void PlayFrames(const std::vector<Frameset>& frames, double fps, double duration, double progress_s,
+                live::LivePipeline& pipeline) {
+  Progress progress(pipeline, progress_s);
+  const auto start = live::LiveClock::now();
+  for (long long k = 0;; ++k) {
+    const auto due = start + Ticks(double(k) / fps);
+    if (due - start >= Ticks(duration)) break;
+    std::this_thread::sleep_until(due);
+    pipeline.Push(frames[std::size_t(k % (long long)frames.size())], live::LiveClock::now());
+    progress.Tick();
+  }
+}
+
+// --simulated: a short take rendered by the simulator (frames/ and clean_plate/, no ground truth).
+std::string RenderTake(const LiveCommand& c, double fps, const std::string& dir) {
+  sim::SimulateOptions o;
+  o.out_dir = dir;
+  if (c.rig_file.empty()) {
+    RingRigOptions ro;
+    ro.name = "studio16_640x480";
+    ro.width = 640;
+    ro.height = 480;
+    o.rig = MakeRingRig(ro);
+  } else {
+    o.rig = LoadRig(ResolveRigFile(c.rig_file, "--rig"));
+  }
+  o.motion = sim::Motion::kGestures;
+  o.frame_count = c.sim_frames;
+  o.fps = fps;
+  o.clean_plate_frames = 10;
+  o.truth_voxel_size = 0;
+  o.write_true_silhouettes = false;
+  if (const std::string err = o.Check(); !err.empty()) throw InputError("live --simulated: " + err);
+  std::cout << "live: rendering " << c.sim_frames << " frames of the simulated studio (" << o.rig.CameraCount()
+            << " cameras " << o.rig.cameras[0].width << "x" << o.rig.cameras[0].height << ") into " << dir << " ..."
+            << std::endl;
+  sim::Simulate(o);
+  return dir;
+}
+
+// --simulated: the rendered take streamed by in-process Aravis fake cameras (the acquisition code of
+// the studio: streams, frameset assembly) at `fps`; each frameset converted to BGR and handed in on
+// the cameras' delivery thread. Its capture time is its arrival there.
+void StreamThroughCameras(const std::string& take_dir, double fps, double duration, double progress_s,
+                          live::LivePipeline& pipeline) {
+  const capture::SessionPlayback play = capture::PlaySession(take_dir);
+  capture::CameraArrayOptions ao;
+  ao.cameras = capture::CameraSpecsFromRig(play.session->rig());
+  ao.profile.pixel_format = capture::PixelFormat::kRGB8;  // lossless: the keyer sees the renders
+  ao.profile.frame_rate = fps;
+  ao.simulated = true;
+  ao.simulation = play.studio;  // prepared: the stream threads only copy
+  std::cout << "live: preparing the fake cameras ..." << std::endl;
+  capture::CameraArray array(ao);
+  const std::vector<capture::CameraSpec>& specs = array.cameras();
+  const capture::PixelFormat format = array.pixel_format();
+  array.Start([&](const capture::FramesetView& v) {
+    Frameset fs;
+    fs.frame = play.first_frame + int(v.seq % std::max(1, play.frame_count));
+    fs.cameras.resize(v.frames.size());
+    for (std::size_t c = 0; c < v.frames.size(); ++c) {
+      const capture::FrameView& f = v.frames[c];
+      if (f.state != capture::SlotState::kFilled || !f.data) {
+        fs.cameras[c].problem = specs[c].name + " delivered no frame for frameset " + std::to_string(v.seq) + " (" +
+                                capture::SlotStateName(f.state) + ")";
+        continue;
+      }
+      capture::RawToBgr(f.data, specs[c].width, specs[c].height, format, fs.cameras[c].image);
+    }
+    pipeline.Push(std::move(fs), live::LiveClock::now());
+  });
+  Progress progress(pipeline, progress_s);
+  const auto end = live::LiveClock::now() + Ticks(duration);
+  while (live::LiveClock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    progress.Tick();
+  }
+  array.Stop();
+  const std::string error = array.sink_error();
+  if (!error.empty()) throw std::runtime_error("live: handing framesets to the pipeline failed: " + error);
+  std::cout << "cameras: " << array.Stats().LiveLine() << std::endl;
+}
+
+void Run(const LiveCommand& c) {
+  if (!c.no_window)
+    throw InputError("live: there is no live window yet; run headless with --no-window (figures with --stats).");
+  if (c.play.empty() == !c.simulated) throw InputError("live: give one source: --play SESSION or --simulated.");
+  if (!std::filesystem::is_regular_file(c.template_path))
+    throw InputError("live: the template file '" + c.template_path + "' does not exist (make one with 'hullcap scan').");
+  if (!(c.duration > 0)) throw InputError("live: --duration must be more than 0 seconds.");
+  if (c.preload < 1) throw InputError("live: --preload must be at least 1 frame.");
+  if (c.fps < 0) throw InputError("live: --fps must be 0 (the session's) or more.");
+  if (c.sim_frames < 1) throw InputError("live: --sim-frames must be at least 1.");
+
+  // A simulated take is rendered first, and then is the session the stages are built from.
+  std::string session_dir = c.play;
+  struct RemoveAfter {
+    std::string dir;
+    ~RemoveAfter() {
+      std::error_code ec;
+      if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+    }
+  } temporary;
+  if (c.simulated) {
+    const double fps = c.fps > 0 ? c.fps : 30.0;
+    if (c.sim_out.empty()) {
+      temporary.dir = (std::filesystem::temp_directory_path() / ("hullcap_live_take_" + std::to_string(::getpid()))).string();
+      std::filesystem::remove_all(temporary.dir);
+    } else if (std::filesystem::exists(c.sim_out) && !std::filesystem::is_empty(c.sim_out)) {
+      throw InputError("live: the folder '" + c.sim_out + "' for the simulated take is not empty; choose another --sim-out.");
+    }
+    session_dir = RenderTake(c, fps, c.sim_out.empty() ? temporary.dir : c.sim_out);
+  }
+  auto played = std::make_shared<const Session>(Session::Open(session_dir));
+  auto plates = c.clean_plate.empty() ? played : std::make_shared<const Session>(Session::Open(c.clean_plate));
+  CheckSameRig(*played, *plates);
+  const double fps = c.fps > 0 ? c.fps : played->info().fps;
+
+  live::LiveOptions lo;
+  lo.input_capacity = c.queue;
+  lo.max_in_flight = c.in_flight;
+  lo.when_full = c.wait ? live::WhenFull::kWait : live::WhenFull::kDrop;
+  lo.from_previous = !c.from_template;
+  if (const std::string err = lo.Check(); !err.empty()) throw InputError("live: " + err);
+
+  std::cout << "live: building the keyer models from " << plates->dir() << "/clean_plate ..." << std::endl;
+  keying::KeySessionOptions ko;
+  ko.write_masks = false;
+  ko.preview_count = 0;
+  auto key = std::make_shared<const keying::KeyStage>(plates, ko, nullptr,
+                                                      [](const std::string& w) { std::cerr << "  key: " << w << "\n"; },
+                                                      StageIo::kMemory);
+  SessionCarveOptions co;
+  co.carve.voxel_size = c.voxel;
+  co.carve.mesh = false;  // the tracker takes the surface points; a mesh is for files and windows
+  co.write_ply = co.write_obj = false;
+  if (const std::string err = co.Check(); !err.empty()) throw InputError("live: " + err);
+  auto carve = std::make_shared<const CarveStage>(played, co, StageIo::kMemory);
+  auto track = std::make_shared<const TrackStage>(played, c.template_path, TrackOptions{}, StageIo::kMemory);
+
+  std::vector<Frameset> frames;
+  if (!c.simulated) {
+    std::cout << "live: reading up to " << c.preload << " frames of " << played->dir() << " into memory ..." << std::endl;
+    frames = Preload(*played, c.preload);
+  }
+  std::cout << "live: " << (c.simulated ? "streaming the take through the fake cameras" : "playing the frames in a loop")
+            << " at " << fps << " fps for " << c.duration << " s, " << played->rig().cameras.size() << " cameras, "
+            << c.voxel * 100 << " cm voxels, "
+            << (lo.when_full == live::WhenFull::kDrop ? "dropping framesets when behind" : "waiting when behind")
+            << std::endl;
+
+  live::LivePipeline pipeline(key, carve, track, lo);
+  if (c.simulated)
+    StreamThroughCameras(session_dir, fps, c.duration, c.progress, pipeline);
+  else
+    PlayFrames(frames, fps, c.duration, c.progress, pipeline);
+  const live::LiveResult r = pipeline.Finish();
+  std::cout << r.Summary() << std::endl;
+  if (!c.stats.empty()) {
+    WriteFileAtomically(c.stats, r.ToJson());
+    std::cout << "wrote " << c.stats << std::endl;
+  }
+}
+
+void AddLiveCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "live",
+      "Run framesets through key, carve and track in memory, pipelined, and report throughput and latency "
+      "(headless for now: --no-window; a live window comes later)");
+  auto c = std::make_shared<LiveCommand>();
+  cmd->add_option("--play", c->play,
+                  "Session folder to play as if live: its frames are read into memory first (PNG decoding is not "
+                  "part of the live budget), then handed in a loop at the session's frame rate, paced by the wall clock");
+  cmd->add_flag("--simulated", c->simulated,
+                "Render a short simulated take first (gestures, no ground truth), then stream it through in-process "
+                "Aravis fake cameras, as the studio's cameras would deliver it");
+  cmd->add_option("--rig", c->rig_file, "--simulated: the rig to render with (file or preset; default the 16-camera 640x480 ring)");
+  cmd->add_option("--sim-frames", c->sim_frames, "--simulated: frames rendered and looped by the cameras")
+      ->capture_default_str();
+  cmd->add_option("--sim-out", c->sim_out, "--simulated: keep the rendered take in this (new) folder");
+  cmd->add_option("--template", c->template_path, "Body template file (from 'hullcap scan')")->required();
+  cmd->add_option("--clean-plate", c->clean_plate,
+                  "Session whose clean_plate/ builds the keyer models (default: the played session's own)");
+  cmd->add_option("--voxel", c->voxel, "Voxel edge in metres")->capture_default_str();
+  cmd->add_option("--duration", c->duration, "Seconds to run the source for")->capture_default_str();
+  cmd->add_option("--fps", c->fps, "Frame rate of the playback (default: the session's; --simulated: 30)");
+  cmd->add_option("--preload", c->preload, "Frames of the played session read into memory and looped")
+      ->capture_default_str();
+  cmd->add_option("--queue", c->queue,
+                  "Framesets that may wait at the entrance; one arriving when it is full is dropped whole")
+      ->capture_default_str();
+  cmd->add_option("--in-flight", c->in_flight,
+                  "Frames in the pipeline at most (waiting or in a stage); one more arriving is dropped whole")
+      ->capture_default_str();
+  cmd->add_flag("--wait", c->wait, "Wait for room at the entrance instead of dropping (every frame is processed)");
+  cmd->add_flag("--from-template", c->from_template,
+                "Fit every frame from the template alone (default: from the last good pose)");
+  cmd->add_option("--stats", c->stats, "Write the figures as JSON to this file (docs/live.md)");
+  cmd->add_flag("--no-window", c->no_window, "Run headless (required for now: the live window comes later)");
+  cmd->add_option("--progress", c->progress, "Seconds between progress lines (0 = none)")->capture_default_str();
+  cmd->callback([c] { Run(*c); });
+}
+
+}  // namespace
+
+HULLCAP_COMMAND(live, AddLiveCommand);
+
+}  // namespace hullcap::app
