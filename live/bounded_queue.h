@@ -42,6 +42,11 @@ class BoundedQueue {
     not_full_.notify_one();
     return item;
   }
+  std::size_t size() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return items_.size();
+  }
+  std::size_t capacity() const { return capacity_; }
   // No more pushes; what is queued is still popped.
   void Close() {
     std::lock_guard<std::mutex> lock(mu_);
@@ -52,7 +57,7 @@ class BoundedQueue {
 
  private:
   const std::size_t capacity_;
-  std::mutex mu_;
+  mutable std::mutex mu_;
   std::condition_variable not_empty_, not_full_;
   std::deque<T> items_;
   bool closed_ = false;

@@ -17,9 +17,10 @@ struct LiveOptions {
   // drops whole framesets early instead of building latency.
   int input_capacity = 2;
   // Frames admitted and not yet out (waiting or in a stage). A frameset arriving when this many are
-  // in flight is dropped too: frames queued behind the slowest stage would only add latency. The
-  // default keeps each of the three stages busy and one frame ready for the slowest.
-  int max_in_flight = 4;
+  // in flight is dropped too: frames queued behind the slowest stage only add latency. With 2, one
+  // frame is in the slowest stage (tracking) while the next is keyed and carved for it: on two cores
+  // that is as fast as 3 or 4 at half the latency (docs/live.md); more cores may gain from 3.
+  int max_in_flight = 2;
   // Frames waiting between two stages (key -> carve, carve -> track). A full hand-off makes the
   // stage before it wait, so frames are dropped only at the entrance, never half-processed.
   int handoff_capacity = 1;

@@ -51,6 +51,10 @@ LivePipeline::~LivePipeline() {
 }
 
 bool LivePipeline::Push(Frameset frameset, LiveClock::time_point captured) {
+  return Push([&frameset] { return std::move(frameset); }, captured);
+}
+
+bool LivePipeline::Push(const std::function<Frameset()>& make, LiveClock::time_point captured) {
   Work w;
   {
     std::unique_lock<std::mutex> lock(mu_);
@@ -60,30 +64,40 @@ bool LivePipeline::Push(Frameset frameset, LiveClock::time_point captured) {
       started_ = true;
       start_ = LiveClock::now();
     }
-    if (cameras_ == 0) {
-      for (const FrameImage& c : frameset.cameras) {
-        if (c.image.empty()) continue;
-        if (cameras_++ == 0) width_ = c.image.cols, height_ = c.image.rows;
-      }
-    }
     if (options_.when_full == WhenFull::kWait) {
       room_.wait(lock, [&] { return in_flight_ < options_.max_in_flight; });
-    } else if (in_flight_ >= options_.max_in_flight) {
+    } else if (in_flight_ >= options_.max_in_flight || queues_->input.size() >= queues_->input.capacity()) {
+      // Only this (source) thread adds frames, so room seen here is still there below.
       ++dropped_;
       return false;
     }
     ++in_flight_;  // before the queue sees it, so the track thread's decrement cannot come first
   }
-  w.out.frame = frameset.frame;
-  w.out.captured = captured;
-  w.frameset = std::move(frameset);
-  const bool taken = options_.when_full == WhenFull::kWait ? queues_->input.Push(std::move(w))
-                                                            : queues_->input.TryPush(std::move(w));
-  if (!taken) {
+  const auto give_back = [&] {
     std::lock_guard<std::mutex> lock(mu_);
     ++dropped_;
     --in_flight_;
+  };
+  try {
+    w.frameset = make();
+  } catch (...) {
+    give_back();  // counted as dropped: every frameset handed in is processed or dropped
+    throw;
   }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (cameras_ == 0) {
+      for (const FrameImage& c : w.frameset.cameras) {
+        if (c.image.empty()) continue;
+        if (cameras_++ == 0) width_ = c.image.cols, height_ = c.image.rows;
+      }
+    }
+  }
+  w.out.frame = w.frameset.frame;
+  w.out.captured = captured;
+  const bool taken = options_.when_full == WhenFull::kWait ? queues_->input.Push(std::move(w))
+                                                            : queues_->input.TryPush(std::move(w));
+  if (!taken) give_back();
   return taken;
 }
 

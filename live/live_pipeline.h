@@ -59,6 +59,9 @@ class LivePipeline {
   // entrance was full or max_in_flight frames were in flight (WhenFull::kDrop); with WhenFull::kWait
   // it waits for room. After Finish() it throws std::logic_error.
   bool Push(Frameset frameset, LiveClock::time_point captured = LiveClock::now());
+  // The same, building the frameset (e.g. converting the cameras' buffers) only when it will be
+  // taken: a dropped frameset then costs nothing. A throw from `make` counts it as dropped.
+  bool Push(const std::function<Frameset()>& make, LiveClock::time_point captured = LiveClock::now());
   // Takes no more framesets, processes those in flight, stops the threads and returns the figures.
   // Throws std::runtime_error when the per-frame callback threw. Idempotent.
   LiveResult Finish();

@@ -50,7 +50,7 @@ struct LiveCommand {
   double fps = 0;  // 0 = the session's
   int preload = 30;
   int queue = 2;
-  int in_flight = 4;
+  int in_flight = 2;
   bool wait = false;
   bool from_template = false;
   std::string stats;
@@ -157,7 +157,8 @@ std::string RenderTake(const LiveCommand& c, double fps, const std::string& dir)
 
 // --simulated: the rendered take streamed by in-process Aravis fake cameras (the acquisition code of
 // the studio: streams, frameset assembly) at `fps`; each frameset converted to BGR and handed in on
-// the cameras' delivery thread. Its capture time is its arrival there.
+// the cameras' delivery thread. Its capture time is its arrival there (the fake cameras' transport
+// is in-process, so that is close to the trigger).
 void StreamThroughCameras(const std::string& take_dir, double fps, double duration, double progress_s,
                           live::LivePipeline& pipeline) {
   const capture::SessionPlayback play = capture::PlaySession(take_dir);
@@ -172,19 +173,25 @@ void StreamThroughCameras(const std::string& take_dir, double fps, double durati
   const std::vector<capture::CameraSpec>& specs = array.cameras();
   const capture::PixelFormat format = array.pixel_format();
   array.Start([&](const capture::FramesetView& v) {
-    Frameset fs;
-    fs.frame = play.first_frame + int(v.seq % std::max(1, play.frame_count));
-    fs.cameras.resize(v.frames.size());
-    for (std::size_t c = 0; c < v.frames.size(); ++c) {
-      const capture::FrameView& f = v.frames[c];
-      if (f.state != capture::SlotState::kFilled || !f.data) {
-        fs.cameras[c].problem = specs[c].name + " delivered no frame for frameset " + std::to_string(v.seq) + " (" +
-                                capture::SlotStateName(f.state) + ")";
-        continue;
-      }
-      capture::RawToBgr(f.data, specs[c].width, specs[c].height, format, fs.cameras[c].image);
-    }
-    pipeline.Push(std::move(fs), live::LiveClock::now());
+    const auto arrived = live::LiveClock::now();  // the conversion below counts as latency
+    // Converted only when the pipeline takes it (the buffers are valid during this call).
+    pipeline.Push(
+        [&] {
+          Frameset fs;
+          fs.frame = play.first_frame + int(v.seq % std::max(1, play.frame_count));
+          fs.cameras.resize(v.frames.size());
+          for (std::size_t c = 0; c < v.frames.size(); ++c) {
+            const capture::FrameView& f = v.frames[c];
+            if (f.state != capture::SlotState::kFilled || !f.data) {
+              fs.cameras[c].problem = specs[c].name + " delivered no frame for frameset " + std::to_string(v.seq) +
+                                      " (" + capture::SlotStateName(f.state) + ")";
+              continue;
+            }
+            capture::RawToBgr(f.data, specs[c].width, specs[c].height, format, fs.cameras[c].image);
+          }
+          return fs;
+        },
+        arrived);
   });
   Progress progress(pipeline, progress_s);
   const auto end = live::LiveClock::now() + Ticks(duration);

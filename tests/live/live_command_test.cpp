@@ -2,6 +2,7 @@
 // figures written to a stats file.
 #include "tests/live/live_take.h"
 #include "tests/studio_app/command_run.h"
+#include "rigs/rig_io.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -53,6 +54,31 @@ TEST(LiveCommandTest, PlaysASessionAndWritesTheFigures) {
   EXPECT_NE(no_source.code, 0);
   EXPECT_NE(no_source.output.find("--play"), std::string::npos) << no_source.output;
 
+  if (!std::getenv("HULLCAP_KEEP_TEST_FILES")) fs::remove_all(dir);
+}
+
+// --simulated: a take rendered first and streamed by the in-process Aravis fake cameras.
+TEST(LiveCommandTest, StreamsASimulatedTakeThroughTheFakeCameras) {
+  const fs::path dir = fs::temp_directory_path() / ("hullcap_live_simulated_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const testing::LiveTake take = testing::MakeLiveTake(dir, 1);  // for its template
+  const std::string rig = (dir / "rig.json").string();
+  SaveRig(testing::LiveTakeRig(), rig);
+  const std::string stats = (dir / "stats.json").string();
+  const std::string kept = (dir / "simulated").string();
+  const testing::CommandRun run =
+      Hullcap("live --simulated --rig " + rig + " --sim-frames 3 --sim-out " + kept + " --template " +
+              take.template_path + " --duration 2 --fps 10 --no-window --stats " + stats);
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_NE(run.output.find("cameras:"), std::string::npos) << run.output;  // the cameras' own figures
+  EXPECT_TRUE(fs::is_regular_file(fs::path(kept) / "session.json"));
+  const nlohmann::json j = nlohmann::json::parse(testing::Slurp(stats));
+  EXPECT_GT(j.at("frames_in").get<int>(), 5);  // about 20 at 10 fps; the cameras' clock, not ours
+  EXPECT_GT(j.at("frames_processed").get<int>(), 0);
+  EXPECT_EQ(j.at("frames_in").get<int>(), j.at("frames_processed").get<int>() + j.at("frames_dropped").get<int>());
+  EXPECT_EQ(j.at("cameras").get<int>(), 8);
+  EXPECT_EQ(j.at("width").get<int>(), 320);
+  EXPECT_EQ(j.at("height").get<int>(), 240);
   if (!std::getenv("HULLCAP_KEEP_TEST_FILES")) fs::remove_all(dir);
 }
 

@@ -73,6 +73,9 @@ class LivePipelineTest : public ::testing::Test {
       EXPECT_EQ(got.fit.pose.angles[j], want.fit.pose.angles[j]) << "joint " << j;
   }
 
+  // Pushes framesets back to back into an entrance of 2 and checks the counts and poses.
+  static void DropAndCheck(const std::vector<TrackedFrame>& offline, int max_in_flight);
+
   static fs::path* dir_;
   static testing::LiveTake* take_;
   static Stages* stages_;
@@ -132,20 +135,33 @@ TEST_F(LivePipelineTest, PosesEqualTheOfflineStages) {
 // A source much faster than the pipeline (framesets pushed back to back into an entrance of 2):
 // whole framesets are dropped and counted, every frameset is either processed or dropped, and the
 // frames that are processed have the poses the stages give them (each from the template alone, so
-// the drops cannot change them).
+// the drops cannot change them). Both bounds drop: the frames in flight (default) and, with that
+// bound lifted, the entrance queue itself.
 TEST_F(LivePipelineTest, AFastSourceDropsWholeFramesetsAtTheEntrance) {
   std::vector<TrackedFrame> offline;
   for (const Frameset& fs : *framesets_) offline.push_back(Offline(fs, nullptr));
+  for (const int max_in_flight : {LiveOptions{}.max_in_flight, 64}) {
+    SCOPED_TRACE("max_in_flight " + std::to_string(max_in_flight));
+    DropAndCheck(offline, max_in_flight);
+  }
+}
 
+void LivePipelineTest::DropAndCheck(const std::vector<TrackedFrame>& offline, int max_in_flight) {
   LiveOptions o;
   o.input_capacity = 2;
+  o.max_in_flight = max_in_flight;
   o.when_full = WhenFull::kDrop;
   o.from_previous = false;
   std::vector<LiveFrame> got;
   LivePipeline pipeline(stages_->key, stages_->carve, stages_->track, o, [&](const LiveFrame& f) { got.push_back(f); });
   const int n = 40;
   int refused = 0;
-  for (int k = 0; k < n; ++k) refused += !pipeline.Push((*framesets_)[std::size_t(k) % framesets_->size()]);
+  int built = 0;
+  for (int k = 0; k < n; ++k) {
+    // Half of them built on demand, as the cameras' conversion is: a dropped frameset is never built.
+    const Frameset& fs = (*framesets_)[std::size_t(k) % framesets_->size()];
+    refused += k % 2 ? !pipeline.Push([&] { ++built; return fs; }) : !pipeline.Push(fs);
+  }
   const LiveResult r = pipeline.Finish();
 
   EXPECT_EQ(r.frames_in, n);
@@ -164,6 +180,9 @@ TEST_F(LivePipelineTest, AFastSourceDropsWholeFramesetsAtTheEntrance) {
     ExpectSamePose(f.pose, offline[i]);
   }
   EXPECT_EQ(got.front().sequence, 0);  // the first frameset finds the entrance empty
+  int processed_built = 0;
+  for (const LiveFrame& f : got) processed_built += f.sequence % 2;
+  EXPECT_EQ(built, processed_built);
 }
 
 // A callback that throws does not stop the frames; Finish() reports it.

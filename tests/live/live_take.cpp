@@ -10,6 +10,15 @@
 
 namespace hullcap::testing {
 
+Rig LiveTakeRig() {
+  RingRigOptions ro;
+  ro.width = 320;
+  ro.height = 240;
+  ro.cameras_per_ring = 4;
+  ro.name = "ring8_320x240";
+  return MakeRingRig(ro);
+}
+
 LiveTake MakeLiveTake(const std::filesystem::path& dir, int frame_count) {
   std::filesystem::create_directories(dir);
   LiveTake take;
@@ -24,14 +33,9 @@ LiveTake MakeLiveTake(const std::filesystem::path& dir, int frame_count) {
   SaveTemplate(bench::GroundTruthTemplate(performer, scan, surface.points, surface.normals, "true scan"),
                take.template_path);
 
-  RingRigOptions ro;
-  ro.width = 320;
-  ro.height = 240;
-  ro.cameras_per_ring = 4;
-  ro.name = "ring8_320x240";
   sim::SimulateOptions so;
   so.out_dir = (dir / "take").string();
-  so.rig = MakeRingRig(ro);
+  so.rig = LiveTakeRig();
   so.motion = sim::Motion::kGestures;
   so.first_frame = take.first_frame;
   so.frame_count = frame_count;

@@ -2,6 +2,8 @@
 // plates, and a ground-truth body template (the true skeleton in the scan pose with its hull).
 #pragma once
 
+#include "rigs/rig.h"
+
 #include <filesystem>
 #include <string>
 
@@ -13,6 +15,8 @@ struct LiveTake {
   int first_frame = 10;
   int frame_count = 3;
 };
+// The take's rig: 8 cameras 320x240 on two rings.
+Rig LiveTakeRig();
 LiveTake MakeLiveTake(const std::filesystem::path& dir, int frame_count = 3);
 
 }  // namespace hullcap::testing
