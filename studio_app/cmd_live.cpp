@@ -24,6 +24,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -251,9 +252,14 @@ void Run(const LiveCommand& c) {
   keying::KeySessionOptions ko;
   ko.write_masks = false;
   ko.preview_count = 0;
-  auto key = std::make_shared<const keying::KeyStage>(plates, ko, nullptr,
-                                                      [](const std::string& w) { std::cerr << "  key: " << w << "\n"; },
-                                                      StageIo::kMemory);
+  // The keyer's warnings (a camera without a frame, ...), the first few: at 30 fps they would flood.
+  auto warnings = std::make_shared<std::atomic<int>>(0);
+  const auto warn = [warnings](const std::string& w) {
+    const int n = ++*warnings;
+    if (n <= 10) std::cerr << "  key: " << w << "\n";
+    if (n == 10) std::cerr << "  key: (further keyer warnings are not shown)\n";
+  };
+  auto key = std::make_shared<const keying::KeyStage>(plates, ko, nullptr, warn, StageIo::kMemory);
   SessionCarveOptions co;
   co.carve.voxel_size = c.voxel;
   co.carve.mesh = false;  // the tracker takes the surface points; a mesh is for files and windows
@@ -280,6 +286,7 @@ void Run(const LiveCommand& c) {
     PlayFrames(frames, fps, c.duration, c.progress, pipeline);
   const live::LiveResult r = pipeline.Finish();
   std::cout << r.Summary() << std::endl;
+  if (*warnings > 10) std::cout << "keyer warnings: " << *warnings << std::endl;
   if (!c.stats.empty()) {
     WriteFileAtomically(c.stats, r.ToJson());
     std::cout << "wrote " << c.stats << std::endl;
@@ -308,7 +315,7 @@ void AddLiveCommand(CLI::App& app) {
   cmd->add_option("--voxel", c->voxel, "Voxel edge in metres")->capture_default_str();
   cmd->add_option("--duration", c->duration, "Seconds to run the source for")->capture_default_str();
   cmd->add_option("--fps", c->fps, "Frame rate of the playback (default: the session's; --simulated: 30)");
-  cmd->add_option("--preload", c->preload, "Frames of the played session read into memory and looped")
+  cmd->add_option("--preload", c->preload, "Frames of the played session read into memory and looped (16 cameras 640x480: about 15 MB a frame)")
       ->capture_default_str();
   cmd->add_option("--queue", c->queue,
                   "Framesets that may wait at the entrance; one arriving when it is full is dropped whole")
