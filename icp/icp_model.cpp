@@ -1,6 +1,7 @@
 #include "icp/icp_model.h"
 
 #include "common/input_error.h"
+#include "skeleton/forward_kinematics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -116,6 +117,10 @@ IcpModel IcpModel::Prepare(const BodyTemplate& body, const IcpModelOptions& opti
   m.options_ = options;
   m.kinematics_ = options.hinge_limits_from_straight ? WithHingeLimitsFromStraight(body.model) : body.model;
   m.up_ = body.up.normalized();
+  m.neutral_world_ = ForwardKinematics(m.kinematics_, NeutralPose(m.kinematics_));
+  m.coarse_rotations_.resize(m.kinematics_.JointCount());
+  for (int j = 0; j < m.kinematics_.JointCount(); ++j)
+    m.coarse_rotations_[j] = CoarseRotations(m.kinematics_, j, m.coarse_spec_);
   const int n = body.model.JointCount();
   m.segments_.resize(n);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();

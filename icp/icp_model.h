@@ -4,10 +4,12 @@
 // read-only by every frame and thread).
 #pragma once
 
+#include "icp/coarse_rotations.h"
 #include "icp/point_tree.h"
 #include "skeleton/body_template.h"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <string>
 #include <vector>
@@ -62,6 +64,13 @@ class IcpModel {
   // Centroid of the whole template surface in the neutral pose, world metres.
   const Eigen::Vector3d& neutral_centroid() const { return neutral_centroid_; }
   const IcpModelOptions& options() const { return options_; }
+  // Forward kinematics of the neutral pose: world placement of every joint's frame.
+  const std::vector<Eigen::Isometry3d>& neutral_world_from_joint() const { return neutral_world_; }
+  // Joint j's coarse grid (CoarseRotations) when `spec` is the one computed at Prepare (the default
+  // CoarseGridSpec), else null: the caller computes that grid itself.
+  const std::vector<Eigen::Matrix3d>* PreparedCoarseRotations(int j, const CoarseGridSpec& spec) const {
+    return spec == coarse_spec_ ? &coarse_rotations_[j] : nullptr;
+  }
 
  private:
   KinematicModel kinematics_;
@@ -69,6 +78,9 @@ class IcpModel {
   Eigen::Vector3d up_ = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d neutral_centroid_ = Eigen::Vector3d::Zero();
   IcpModelOptions options_;
+  std::vector<Eigen::Isometry3d> neutral_world_;
+  CoarseGridSpec coarse_spec_;
+  std::vector<std::vector<Eigen::Matrix3d>> coarse_rotations_;  // per joint, for coarse_spec_
 };
 
 // Deterministic spatial subsample: one point per cube of edge `spacing` (the one closest to the

@@ -1,5 +1,8 @@
 #include "icp/icp_model.h"
 
+#include "skeleton/forward_kinematics.h"
+#include "tests/support/synthetic_body.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -52,6 +55,36 @@ TEST(SubsampleBySpacing, FarApartClustersGiveTheSameAnswer) {
   const std::vector<int> got = SubsampleBySpacing(pts, 0.02);
   EXPECT_EQ(got, BruteForceSubsample(pts, 0.02));
   EXPECT_TRUE(SubsampleBySpacing({}, 0.02).empty());
+}
+
+// What Prepare computes once for every frame: the neutral pose's placements, and each joint's
+// coarse grid for the default spec (another spec is not prepared: the caller computes it).
+TEST(IcpModel, PreparesTheNeutralPlacementsAndTheDefaultCoarseGrids) {
+  const SyntheticBody body = MakeSyntheticBody();
+  const IcpModel model = IcpModel::Prepare(MakeSyntheticTemplate(body));
+  const KinematicModel& km = model.kinematics();
+  const std::vector<Eigen::Isometry3d> neutral = ForwardKinematics(km, NeutralPose(km));
+  ASSERT_EQ(model.neutral_world_from_joint().size(), neutral.size());
+  int hinges = 0;
+  for (int j = 0; j < km.JointCount(); ++j) {
+    EXPECT_TRUE(model.neutral_world_from_joint()[j].matrix() == neutral[j].matrix()) << km.name(j);
+    const std::vector<Eigen::Matrix3d>* grid = model.PreparedCoarseRotations(j, CoarseGridSpec{});
+    ASSERT_NE(grid, nullptr);
+    const std::vector<Eigen::Matrix3d> fresh = CoarseRotations(km, j, CoarseGridSpec{});
+    ASSERT_EQ(grid->size(), fresh.size()) << km.name(j);
+    for (std::size_t k = 0; k < fresh.size(); ++k) EXPECT_TRUE((*grid)[k] == fresh[k]) << km.name(j) << " " << k;
+    // A hinge keeps every direction besides its sweep; a ball joint only those within its limits.
+    if (km.DofCount(j) == 1) {
+      ++hinges;
+      EXPECT_GT(int(fresh.size()), CoarseGridSpec{}.directions) << km.name(j);
+    } else {
+      EXPECT_LE(int(fresh.size()), CoarseGridSpec{}.directions) << km.name(j);
+    }
+  }
+  EXPECT_GT(hinges, 0);
+  CoarseGridSpec other;
+  other.directions = 24;
+  EXPECT_EQ(model.PreparedCoarseRotations(1, other), nullptr);
 }
 
 }  // namespace
