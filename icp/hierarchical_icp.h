@@ -24,6 +24,7 @@
 
 #include "icp/articulated_refinement.h"
 #include "icp/dof_shifting.h"
+#include "icp/fit_workspace.h"
 #include "icp/icp_model.h"
 #include "icp/segment_icp.h"
 #include "skeleton/body_pose.h"
@@ -35,6 +36,45 @@
 #include <vector>
 
 namespace hullcap {
+
+// How the root starts are ranked and which placements count as one hypothesis (FitFrame's steps
+// "rank the root starts" and "choose the hypotheses").
+struct RootSearchOptions {
+  // The short ICP that ranks every root start uses at most this many model samples and data points
+  // per iteration (the full root fit of a hypothesis carried on uses FrameFitOptions::root's). >= 1.
+  int ranking_max_samples = 80;
+  int ranking_max_data_points = 150;
+  // A start's rank adds the share of the template's other segments, hanging from the fitted root in
+  // the neutral pose, with a data point within coarse_gate * body_gate_scale whose normal agrees to
+  // at least body_normal_min_dot. body_gate_scale > 0; body_normal_min_dot in [-1, 1].
+  double body_gate_scale = 2;
+  double body_normal_min_dot = 0.0;
+  // With a start pose, the hypothesis grown from it leads unless the best scores more than this above
+  // it (scores: inlier ratios summed, about 0..2). >= 0; 0 = the best always leads.
+  double start_pose_margin = 0.05;
+  // Two root placements closer than same_distance (metres, > 0) and turned less than
+  // same_angle_degrees (in (0, 180]) from each other are one hypothesis.
+  double same_distance = 0.03;
+  double same_angle_degrees = 10;
+  // The hypotheses after the best are preferably turned more than this about the vertical from every
+  // one chosen before (a body seen from behind looks much like one seen from the front). In [0, 180].
+  double turned_yaw_degrees = 90;
+  std::string Check() const;  // empty when valid, else a sentence naming the field
+};
+
+// The root search's last resort, for a frame still poor after every root orientation: starts lower,
+// further back and pitched forward (a deep squat lowers the pelvis, pushes it back and tips it).
+struct RecoveryOptions {
+  // The best `wide_bases` root hypotheses (in ranked order) each give a start for every combination
+  // of drop (metres down), back (metres against the root's forward X, level) and pitch (degrees
+  // forward about the root's Y); each is ranked like the first starts. >= 0.
+  int wide_bases = 3;
+  std::vector<double> wide_drops = {0.15, 0.3};         // each in [0, 2]
+  std::vector<double> wide_backs = {0.0, 0.12};         // each in [0, 1]
+  std::vector<double> wide_pitches_degrees = {35, 70};  // each in [-180, 180]
+  int wide_solved = 3;  // the best ranked of those get the whole hierarchy and refinement, >= 0
+  std::string Check() const;  // empty when valid, else a sentence naming the field
+};
 
 struct FrameFitOptions {
   // 6-DOF root fit: a wider first gate, because the template starts only roughly placed.
@@ -78,14 +118,24 @@ struct FrameFitOptions {
   double claim_normal_dot = 0.0; // ... if the normals agree this much, in [-1, 1]
   // Each segment's ICP starts from the start pose's rotation (if given) and the neutral one; when the
   // best of those matches less than coarse_accept_ratio of its samples, also from the best
-  // `coarse_starts` rotations of a coarse grid (hinge angles every 15 degrees; ball joints: the bone
-  // along `coarse_directions` directions), scored by the share of samples within coarse_gate of data.
+  // `coarse_starts` rotations of a coarse grid (coarse_rotations.h: hinge angles every
+  // coarse_hinge_step_degrees; the bone along `coarse_directions` directions within the limits),
+  // scored by the share of samples within coarse_gate of data.
   int coarse_starts = 2;           // >= 0; 0 = neutral (and start pose) only, as in the paper
   double coarse_accept_ratio = 0.85;  // in [0, 1]; 1 = always try the grid
   int coarse_directions = 48;      // >= 4
   double coarse_gate = 0.03;       // metres, > 0
-  // A segment whose inlier ratio stays below this after its fit is retried from 3 more grid starts.
+  double coarse_hinge_step_degrees = 15;   // a hinge's grid sweeps its range in this step, > 0
+  double coarse_limit_margin_degrees = 5;  // a grid direction may lie this far beyond the limits, >= 0
+  // A grid start turned less than this from a start already tried is skipped. In [0, 180].
+  double coarse_min_separation_degrees = 20;
+  // The quick score of a placement (the grid's, and the rest of the body's when ranking root
+  // starts) looks at about this many samples per segment (evenly strided). >= 1.
+  int quick_score_samples = 40;
+  // A segment whose inlier ratio stays below segment_retry_ratio after its fit is retried from
+  // `segment_retry_starts` more grid starts.
   double segment_retry_ratio = 0.6;  // in [0, 1]; 0 = never retry
+  int segment_retry_starts = 3;      // >= 0
   // Frame status: poor below poor_inlier_ratio (flagged), failed below failed_inlier_ratio.
   double poor_inlier_ratio = 0.7;    // in [0, 1]
   double failed_inlier_ratio = 0.35; // in [0, poor_inlier_ratio]
@@ -101,9 +151,13 @@ struct FrameFitOptions {
   bool recover = true;
   int limb_recovery_starts = 6;  // >= 0; 0 = no limb recovery (the root search on every poor frame)
   bool limb_recovery_only = false;
+  RootSearchOptions root_search;
+  RecoveryOptions recovery;
   RefineOptions refine;  // articulated refinement after the hierarchy (iterations = 0: the paper alone)
   DofShiftOptions dof;
   std::string Check() const;  // empty when valid, else a sentence naming the field
+  // The coarse grid these options ask for (IcpModel has the default one prepared).
+  CoarseGridSpec CoarseGrid() const;
 };
 
 enum class FitStatus { kOk, kPoor, kFailed };
@@ -144,5 +198,10 @@ struct FrameFit {
 FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& points,
                   const std::vector<Eigen::Vector3f>& normals, const FrameFitOptions& options,
                   const BodyPose* start = nullptr);
+// The same with the caller's workspace (one per thread; its buffers are reused from frame to frame).
+// The result does not depend on the workspace or on what it held before.
+FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& points,
+                  const std::vector<Eigen::Vector3f>& normals, const FrameFitOptions& options,
+                  const BodyPose* start, FitWorkspace* workspace);
 
 }  // namespace hullcap

@@ -9,6 +9,7 @@
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <atomic>
@@ -147,7 +148,7 @@ bool LoadHullSurface(const std::string& hull_dir, int frame, std::vector<Eigen::
 }
 
 TrackedFrame TrackFrame(const IcpModel& model, const std::string& session_dir, int frame, const TrackOptions& options,
-                        const BodyPose* start) {
+                        const BodyPose* start, FitWorkspace* workspace) {
   TrackedFrame t;
   t.frame = frame;
   std::vector<Eigen::Vector3f> points, normals;
@@ -155,7 +156,7 @@ TrackedFrame TrackFrame(const IcpModel& model, const std::string& session_dir, i
   const KinematicModel& km = model.kinematics();
   if (LoadHullSurface(HullDir(session_dir, options), frame, &points, &normals, &file, &why)) {
     t.hull = Relative(file, session_dir);
-    t.fit = FitFrame(model, points, normals, options.fit, start);
+    t.fit = FitFrame(model, points, normals, options.fit, start, workspace);
   } else {
     t.fit.status = FitStatus::kFailed;
     t.fit.reason = why;
@@ -233,15 +234,17 @@ TrackSessionResult TrackSession(const std::string& session_dir, const std::strin
     }
   };
   if (options.from_previous) {
+    FitWorkspace workspace;
     for (int i = 0; i < n; ++i) {
       const TrackedFrame* prev = i > 0 ? &result.frames[i - 1] : nullptr;
       const BodyPose* start = prev && prev->fit.status == FitStatus::kOk ? &prev->fit.pose : nullptr;
-      result.frames[i] = TrackFrame(model, session_dir, first + i, options, start);
+      result.frames[i] = TrackFrame(model, session_dir, first + i, options, start, &workspace);
       report();
     }
   } else {
+    tbb::enumerable_thread_specific<FitWorkspace> workspaces;  // one per worker thread
     tbb::parallel_for(0, n, [&](int i) {
-      result.frames[i] = TrackFrame(model, session_dir, first + i, options);
+      result.frames[i] = TrackFrame(model, session_dir, first + i, options, nullptr, &workspaces.local());
       report();
     });
   }

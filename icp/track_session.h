@@ -34,9 +34,11 @@ bool LoadHullSurface(const std::string& hull_dir, int frame, std::vector<Eigen::
                      std::vector<Eigen::Vector3f>* normals, std::string* file, std::string* why);
 
 // One frame: read its hull, fit (from `start` if given), write its pose file into out_dir (atomically).
-// A missing or unreadable hull is a failed frame with the reason, not an exception.
+// A missing or unreadable hull is a failed frame with the reason, not an exception. workspace: the
+// calling thread's (FitFrame's buffers reused from frame to frame); null = a fresh one.
 TrackedFrame TrackFrame(const IcpModel& model, const std::string& session_dir, int frame,
-                        const TrackOptions& options, const BodyPose* start = nullptr);
+                        const TrackOptions& options, const BodyPose* start = nullptr,
+                        FitWorkspace* workspace = nullptr);
 
 struct TrackSessionResult {
   std::string out_dir;

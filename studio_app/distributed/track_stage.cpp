@@ -6,6 +6,7 @@
 #include "studio_app/distributed/fingerprint.h"
 
 #include <nlohmann/json.hpp>
+#include <tbb/enumerable_thread_specific.h>
 
 #include <chrono>
 #include <cstdio>
@@ -127,8 +128,10 @@ TrackStage MakeTrackStage(std::shared_ptr<const Session> session, const std::str
     return fp.Digest();
   };
   task.concurrent_frames = true;  // FitFrame is single-threaded and pure; frames are independent
-  task.run = [model, dir, out, options](int frame) {
-    const TrackedFrame t = TrackFrame(*model, dir, frame, options);
+  // One fit workspace per thread that runs frames (its buffers reused from frame to frame).
+  auto workspaces = std::make_shared<tbb::enumerable_thread_specific<FitWorkspace>>();
+  task.run = [model, dir, out, options, workspaces](int frame) {
+    const TrackedFrame t = TrackFrame(*model, dir, frame, options, nullptr, &workspaces->local());
     FrameOutcome outcome;
     outcome.record_json = TrackedFrameRecordJson(t);
     outcome.outputs = {OutputPath(dir, out + "/" + Index6(frame) + ".json")};

@@ -327,5 +327,32 @@ TEST_F(HierarchicalIcpTest, RecoveryRefitsThePoorLimbNotTheRoot) {
               off_deg(root, "LeftArm"), root.Summary().c_str());
 }
 
+// A workspace reused from frame to frame (as TrackSession's threads do) gives every frame exactly
+// the answer a fresh one does, with the model's prepared coarse grid and with one computed per frame.
+TEST_F(HierarchicalIcpTest, ReusedWorkspaceGivesTheSameAnswer) {
+  std::mt19937 rng(4321);
+  std::vector<TemplateSurface> frames;
+  for (int t = 0; t < 3; ++t)
+    frames.push_back(SampleSyntheticSurface(*body_, RandomPose(*body_, RandomPoseOptions{}, rng), 0.01, 500 + t));
+  FrameFitOptions own_grid;  // a grid the model has not prepared, and every segment tries it
+  own_grid.coarse_directions = 40;
+  own_grid.coarse_accept_ratio = 1;
+  for (const FrameFitOptions& o : {FrameFitOptions{}, own_grid}) {
+    FitWorkspace reused;
+    for (const TemplateSurface& f : frames) {
+      const FrameFit a = FitFrame(*model_, f.positions, f.normals, o, nullptr, &reused);
+      const FrameFit b = FitFrame(*model_, f.positions, f.normals, o);
+      EXPECT_EQ(a.status, b.status);
+      EXPECT_EQ(a.inlier_ratio, b.inlier_ratio);
+      EXPECT_EQ(a.data_explained, b.data_explained);
+      EXPECT_EQ(a.hypotheses, b.hypotheses);
+      EXPECT_TRUE(a.pose.root_position == b.pose.root_position);
+      ASSERT_EQ(a.world_from_joint.size(), b.world_from_joint.size());
+      for (std::size_t j = 0; j < a.world_from_joint.size(); ++j)
+        EXPECT_TRUE(a.world_from_joint[j].matrix() == b.world_from_joint[j].matrix()) << j;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hullcap
