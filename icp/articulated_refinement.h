@@ -43,6 +43,7 @@ struct RefineOptions {
   int label_every = 2;
   double converged_angle = 5e-4;     // radians: stop when no joint turns more than this ...
   double converged_shift = 1e-4;     // ... and the root moves less than this (metres)
+  int min_pairs = 20;                // an iteration with fewer pairs than this stops the refinement, >= 1
   std::string Check() const;         // empty when valid, else a sentence naming the field
 };
 

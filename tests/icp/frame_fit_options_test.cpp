@@ -1,5 +1,5 @@
-// FrameFitOptions::Check names the field of every bad value, including the nested root search and
-// recovery options, and the defaults ask for the coarse grid the model prepares.
+// FrameFitOptions::Check names the field of every bad value, including the nested root search,
+// recovery and refinement options, and the defaults ask for the coarse grid the model prepares.
 #include "icp/hierarchical_icp.h"
 
 #include <gtest/gtest.h>
@@ -40,6 +40,7 @@ TEST(FrameFitOptions, CheckNamesEveryBadField) {
       {"wide_backs", [](FrameFitOptions* o) { o->recovery.wide_backs = {1.5}; }},
       {"wide_pitches_degrees", [](FrameFitOptions* o) { o->recovery.wide_pitches_degrees = {35, 200}; }},
       {"wide_solved", [](FrameFitOptions* o) { o->recovery.wide_solved = -1; }},
+      {"min_pairs", [](FrameFitOptions* o) { o->refine.min_pairs = 0; }},
   };
   for (const BadValue& b : bad) {
     FrameFitOptions o;
