@@ -106,7 +106,8 @@ struct FrameFitOptions {
   // root and this many joints above it, rigid in the neutral pose) and then as the root alone.
   // >= 0; 0 = the root alone (as in the paper).
   int root_trunk_segments = 2;
-  // Root fits carried through the whole hierarchy (the best, then ones turned > 90 degrees from it);
+  // Root fits carried through the whole hierarchy (the best, then ones turned more than
+  // root_search.turned_yaw_degrees from it);
   // the best of them is refined. >= 1; more are tried on recovery.
   int root_hypotheses = 2;
   // ... but when the first of them fits ok with every segment matching at least this share of its
@@ -151,8 +152,8 @@ struct FrameFitOptions {
   bool recover = true;
   int limb_recovery_starts = 6;  // >= 0; 0 = no limb recovery (the root search on every poor frame)
   bool limb_recovery_only = false;
-  RootSearchOptions root_search;
-  RecoveryOptions recovery;
+  RootSearchOptions root_search;  // ranking the root starts, telling hypotheses apart
+  RecoveryOptions recovery;       // the wide root starts of the last recovery step
   RefineOptions refine;  // articulated refinement after the hierarchy (iterations = 0: the paper alone)
   DofShiftOptions dof;
   std::string Check() const;  // empty when valid, else a sentence naming the field
