@@ -12,6 +12,7 @@
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <atomic>
@@ -193,8 +194,9 @@ TrackSessionResult TrackSession(const std::string& session_dir, const std::strin
       progress(d, n);
     }
   };
+  tbb::enumerable_thread_specific<FitWorkspace> workspaces;  // one per thread that fits frames
   auto track = [&](int i, const BodyPose* start) {
-    result.frames[std::size_t(i)] = stage.Track(stage.ReadHull(frames[std::size_t(i)]), start);
+    result.frames[std::size_t(i)] = stage.Track(stage.ReadHull(frames[std::size_t(i)]), start, &workspaces.local());
     stage.WritePose(result.frames[std::size_t(i)]);
     report();
   };

@@ -61,13 +61,13 @@ HullSurfaceFrame TrackStage::ReadHull(int frame) const {
   return h;
 }
 
-TrackedFrame TrackStage::Track(const HullSurfaceFrame& hull, const BodyPose* start) const {
+TrackedFrame TrackStage::Track(const HullSurfaceFrame& hull, const BodyPose* start, FitWorkspace* workspace) const {
   TrackedFrame t;
   t.frame = hull.frame;
   const KinematicModel& km = model_->kinematics();
   if (hull.problem.empty()) {
     t.hull = hull.source;
-    t.fit = FitFrame(*model_, hull.points, hull.normals, options_.fit, start);
+    t.fit = FitFrame(*model_, hull.points, hull.normals, options_.fit, start, workspace);
   } else {
     t.fit.status = FitStatus::kFailed;
     t.fit.reason = hull.problem;
@@ -90,7 +90,7 @@ FrameOutcome TrackStage::Run(int frame) const {
   if (options_.from_previous)
     throw InputError("track: --from-previous starts each frame from the previous frame's pose, so its frames cannot "
                      "be computed independently; it runs in one process without the frame runner.");
-  const TrackedFrame t = Track(ReadHull(frame));
+  const TrackedFrame t = Track(ReadHull(frame), nullptr, &workspaces_.local());
   FrameOutcome outcome;
   outcome.outputs = {OutputPath(session_->dir(), WritePose(t))};
   outcome.record_json = TrackedFrameRecordJson(t);

@@ -5,6 +5,7 @@
 // the live studio calls Track() on a hull in memory.
 #pragma once
 
+#include "icp/fit_workspace.h"
 #include "icp/icp_model.h"
 #include "icp/track_session.h"
 #include "icp/tracking_io.h"
@@ -12,6 +13,7 @@
 #include "skeleton/body_template.h"
 
 #include <Eigen/Core>
+#include <tbb/enumerable_thread_specific.h>
 
 #include <chrono>
 #include <memory>
@@ -40,7 +42,9 @@ class TrackStage final : public FrameStage {
 
   // In memory: the fit of one frame's hull (from `start` when given); a hull with a problem is a
   // failed frame with that reason.
-  TrackedFrame Track(const HullSurfaceFrame& hull, const BodyPose* start = nullptr) const;
+  // workspace: the calling thread's (FitFrame's buffers reused from frame to frame); null = a fresh one.
+  TrackedFrame Track(const HullSurfaceFrame& hull, const BodyPose* start = nullptr,
+                     FitWorkspace* workspace = nullptr) const;
   // The file source: <hulls>/<frame>_surface.ply, else the surface of <hulls>/<frame>.occ.
   HullSurfaceFrame ReadHull(int frame) const;
   // The file sink: <tracking>/<frame>.json (atomically); returns its path.
@@ -78,6 +82,8 @@ class TrackStage final : public FrameStage {
   std::string hull_dir_, out_dir_;
   std::vector<int> frames_;
   std::chrono::steady_clock::time_point created_;
+  // One fit workspace per thread that runs frames (Run is called from several threads at once).
+  mutable tbb::enumerable_thread_specific<FitWorkspace> workspaces_;
   TrackSessionResult result_;
 };
 

@@ -145,10 +145,11 @@ void LivePipeline::CarveLoop() {
 void LivePipeline::TrackLoop() {
   BodyPose last_ok;
   bool have_last = false;
+  FitWorkspace workspace;  // the fit's buffers, reused from frame to frame by this thread
   while (std::optional<Work> w = queues_->carved.Pop()) {
     const auto t0 = LiveClock::now();
     try {
-      w->out.pose = track_->Track(w->surface, options_.from_previous && have_last ? &last_ok : nullptr);
+      w->out.pose = track_->Track(w->surface, options_.from_previous && have_last ? &last_ok : nullptr, &workspace);
     } catch (const std::exception& e) {
       w->out.pose = track_->Track(HullSurfaceFrame{w->out.frame, {}, {}, "", std::string("tracking failed: ") + e.what()});
       w->out.problem = w->out.pose.fit.reason;
