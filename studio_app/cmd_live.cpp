@@ -20,6 +20,8 @@
 #include "rigs/ring_rig.h"
 #include "session/session.h"
 #include "sim/simulate.h"
+#include "studio_app/stream/skeleton_stream_rig.h"
+#include "studio_app/stream/skeleton_stream_sender.h"
 
 #include <tbb/parallel_for.h>
 
@@ -55,6 +57,9 @@ struct LiveCommand {
   bool wait = false;
   bool from_template = false;
   std::string stats;
+  bool stream = false;        // send every pose as a skeleton stream (docs/streaming.md)
+  std::string stream_to;      // HOST:PORT; implies stream
+  stream::StreamRigOptions stream_rig;
   bool no_window = false;
   double progress = 2;
 };
@@ -279,13 +284,38 @@ void Run(const LiveCommand& c) {
             << (lo.when_full == live::WhenFull::kDrop ? "dropping framesets when behind" : "waiting when behind")
             << std::endl;
 
-  live::LivePipeline pipeline(key, carve, track, lo);
+  // Every pose as it is ready, to Blender's live link or any client (the track thread calls it).
+  std::unique_ptr<stream::SkeletonStreamRig> stream_rig;
+  std::unique_ptr<stream::SkeletonStreamSender> sender;
+  live::LiveFrameCallback on_frame;
+  if (c.stream || !c.stream_to.empty()) {
+    stream::SenderOptions so;
+    if (!c.stream_to.empty()) stream::ParseStreamTarget(c.stream_to, &so);
+    if (const std::string e = c.stream_rig.Check(); !e.empty()) throw InputError("live: " + e);
+    stream_rig = std::make_unique<stream::SkeletonStreamRig>(track->model().kinematics(), fps, c.stream_rig);
+    sender = std::make_unique<stream::SkeletonStreamSender>(so, stream_rig->description());
+    std::cout << "live: streaming the skeleton to " << sender->target() << " (" << stream_rig->description().joints.size()
+              << " joints)" << std::endl;
+    on_frame = [&stream_rig, &sender](const live::LiveFrame& f) {
+      // The capture time on this machine's monotonic clock, as the pipeline measured it.
+      const std::int64_t ns =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(f.captured.time_since_epoch()).count();
+      sender->Send(stream_rig->Frame(f.frame, ns, f.pose.fit));
+    };
+  }
+  live::LivePipeline pipeline(key, carve, track, lo, on_frame);
   if (c.simulated)
     StreamThroughCameras(session_dir, fps, c.duration, c.progress, pipeline);
   else
     PlayFrames(frames, fps, c.duration, c.progress, pipeline);
   const live::LiveResult r = pipeline.Finish();
   std::cout << r.Summary() << std::endl;
+  if (sender) {
+    const stream::SenderStats& s = sender->stats();
+    std::cout << "streamed " << s.frames << " frames and " << s.descriptions << " descriptions to " << sender->target()
+              << " (" << s.dropped << " dropped, " << s.failed << " refused"
+              << (s.last_error.empty() ? std::string() : ": " + s.last_error) << ")" << std::endl;
+  }
   if (*warnings > 10) std::cout << "keyer warnings: " << *warnings << std::endl;
   if (!c.stats.empty()) {
     WriteFileAtomically(c.stats, r.ToJson());
@@ -327,6 +357,12 @@ void AddLiveCommand(CLI::App& app) {
   cmd->add_flag("--from-template", c->from_template,
                 "Fit every frame from the template alone (default: from the last good pose)");
   cmd->add_option("--stats", c->stats, "Write the figures as JSON to this file (docs/live.md)");
+  cmd->add_flag("--stream", c->stream, "Send every pose as a skeleton stream to 127.0.0.1:14747 (docs/streaming.md)");
+  cmd->add_option("--stream-to", c->stream_to, "Send the skeleton stream to HOST:PORT (implies --stream)");
+  cmd->add_option("--stream-names", c->stream_rig.names, "Streamed joint names: hullcap, mixamo, humanik or unreal")
+      ->capture_default_str();
+  cmd->add_option("--stream-rest", c->stream_rig.rest, "Rest pose of the streamed armature: tpose, apose or scan")
+      ->capture_default_str();
   cmd->add_flag("--no-window", c->no_window, "Run headless (required for now: the live window comes later)");
   cmd->add_option("--progress", c->progress, "Seconds between progress lines (0 = none)")->capture_default_str();
   cmd->callback([c] { Run(*c); });

@@ -3,6 +3,12 @@
 #include "tests/live/live_take.h"
 #include "tests/studio_app/command_run.h"
 #include "rigs/rig_io.h"
+#include "studio_app/stream/skeleton_stream_format.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -54,6 +60,65 @@ TEST(LiveCommandTest, PlaysASessionAndWritesTheFigures) {
   EXPECT_NE(no_source.code, 0);
   EXPECT_NE(no_source.output.find("--play"), std::string::npos) << no_source.output;
 
+  if (!std::getenv("HULLCAP_KEEP_TEST_FILES")) fs::remove_all(dir);
+}
+
+// --stream-to: every processed frame's pose goes out as a skeleton stream (docs/streaming.md) while
+// the take plays; a socket here receives the description and one frame per processed frameset.
+TEST(LiveCommandTest, StreamsEveryPoseAsItIsReady) {
+  const fs::path dir = fs::temp_directory_path() / ("hullcap_live_stream_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const testing::LiveTake take = testing::MakeLiveTake(dir, 2);
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  socklen_t len = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  const int port = ntohs(a.sin_port);
+  int buffer = 4 << 20;  // room for every datagram of the run: the test reads after the command ends
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+
+  const std::string stats = (dir / "stats.json").string();
+  const testing::CommandRun run =
+      Hullcap("live --play " + take.session_dir + " --template " + take.template_path +
+              " --duration 1 --fps 10 --wait --no-window --progress 0 --stats " + stats +
+              " --stream-to 127.0.0.1:" + std::to_string(port));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_NE(run.output.find("streamed"), std::string::npos) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(testing::Slurp(stats));
+
+  int descriptions = 0, frames = 0, ok = 0;
+  std::size_t joints = 0;
+  pollfd p{fd, POLLIN, 0};
+  while (::poll(&p, 1, 300) > 0) {
+    std::vector<std::uint8_t> b(65536);
+    const ssize_t n = ::recv(fd, b.data(), b.size(), 0);
+    if (n <= 0) break;
+    const stream::MessageHeader h = stream::DecodeMessageHeader(b.data(), std::size_t(n));
+    if (h.type == stream::MessageType::kDescription) {
+      joints = stream::DecodeSkeletonDescription(b.data(), std::size_t(n)).joints.size();
+      ++descriptions;
+      continue;
+    }
+    const stream::SkeletonFrame f = stream::DecodeSkeletonFrame(b.data(), std::size_t(n));
+    ++frames;
+    if (f.status != stream::FrameStatus::kOk) continue;
+    ++ok;
+    ASSERT_EQ(f.joints.size(), joints);
+    for (const stream::JointPose& jp : f.joints) {  // a person standing in the studio, not garbage
+      EXPECT_TRUE(jp.position.allFinite());
+      EXPECT_GT(jp.position.z(), -0.2f);
+      EXPECT_LT(jp.position.z(), 2.3f);
+    }
+  }
+  ::close(fd);
+  EXPECT_GE(descriptions, 1);
+  EXPECT_EQ(joints, 21u);  // the export rig: 17 tracked joints, clavicles and toes
+  EXPECT_EQ(frames, j.at("frames_processed").get<int>());
+  EXPECT_GT(ok, 0);
   if (!std::getenv("HULLCAP_KEEP_TEST_FILES")) fs::remove_all(dir);
 }
 

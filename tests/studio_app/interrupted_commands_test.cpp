@@ -295,8 +295,10 @@ class InterruptedCommands : public ::testing::Test {
     for (int k = 0; k < points; ++k) {
       Reset(stage);
       const double at = seconds * (k / 2 + within(rng)) / ((points + 1) / 2);
+      // In the first half of its writes: a command that writes its files in one short burst goes on
+      // writing between the count being seen and the kill landing (more so on a loaded machine).
       const std::size_t files =
-          watched_before + 1 + std::size_t(within(rng) * double(watched_after - watched_before - 1));
+          watched_before + 1 + std::size_t(within(rng) * double(watched_after - watched_before - 1) / 2);
       const bool killed = k % 2 == 0 ? RunAndKill(args, std::chrono::microseconds(long(at * 1e6)))
                                      : RunAndKillAtFileCount(args, watched, files);
       interrupted += killed;
