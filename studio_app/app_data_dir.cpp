@@ -1,6 +1,8 @@
 #include "studio_app/app_data_dir.h"
 
 #include "common/input_error.h"
+#include "rigs/rig_io.h"
+#include "rigs/ring_rig.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -117,6 +119,15 @@ std::string ResolveRigFile(const std::string& arg, const std::string& option) {
   if (fs::is_regular_file(preset, ec)) return preset.string();
   throw InputError(option + " '" + arg + "' is neither a rig file nor a preset rig; the presets in " +
                    (fs::path(d.path) / "rigs").string() + " are: " + Joined(PresetRigNames()));
+}
+
+Rig SimulationRig(const std::string& arg, const std::string& option) {
+  if (!arg.empty()) return LoadRig(ResolveRigFile(arg, option));
+  RingRigOptions ro;
+  ro.name = "studio16_640x480";
+  ro.width = 640;
+  ro.height = 480;
+  return MakeRingRig(ro);
 }
 
 }  // namespace hullcap::app

@@ -8,6 +8,10 @@
 #include <string>
 #include <vector>
 
+namespace hullcap {
+struct Rig;
+}
+
 namespace hullcap::app {
 
 struct DataDir {
@@ -28,5 +32,9 @@ std::vector<std::string> PresetRigNames();
 // returned as given (the rig reader reports it missing). Throws InputError, naming the option, the
 // presets and the data folder, for a bare name that is neither a file nor a preset.
 std::string ResolveRigFile(const std::string& arg, const std::string& option);
+
+// The rig a simulated take is filmed by: the rig file (or preset) `arg` names, or, when it is empty,
+// the studio's 16-camera 640x480 ring. Throws InputError as ResolveRigFile and the rig reader do.
+Rig SimulationRig(const std::string& arg, const std::string& option);
 
 }  // namespace hullcap::app

@@ -138,15 +138,7 @@ void PlayFrames(const std::vector<Frameset>& frames, double fps, double duration
 std::string RenderTake(const LiveCommand& c, double fps, const std::string& dir) {
   sim::SimulateOptions o;
   o.out_dir = dir;
-  if (c.rig_file.empty()) {
-    RingRigOptions ro;
-    ro.name = "studio16_640x480";
-    ro.width = 640;
-    ro.height = 480;
-    o.rig = MakeRingRig(ro);
-  } else {
-    o.rig = LoadRig(ResolveRigFile(c.rig_file, "--rig"));
-  }
+  o.rig = SimulationRig(c.rig_file, "--rig");
   o.motion = sim::Motion::kGestures;
   o.frame_count = c.sim_frames;
   o.fps = fps;

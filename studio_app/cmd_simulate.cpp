@@ -69,15 +69,7 @@ void PrepareFolder(const SimulateCommand& c) {
 void Run(const SimulateCommand& c) {
   sim::SimulateOptions o;
   o.out_dir = c.out;
-  if (c.rig_file.empty()) {
-    RingRigOptions ro;
-    ro.name = "studio16_640x480";
-    ro.width = 640;
-    ro.height = 480;
-    o.rig = MakeRingRig(ro);
-  } else {
-    o.rig = LoadRig(ResolveRigFile(c.rig_file, "--rig"));
-  }
+  o.rig = SimulationRig(c.rig_file, "--rig");
   o.motion = sim::ParseMotion(c.motion);
   if (!c.bvh.empty()) {
     sim::RetargetOptions ro;
