@@ -1,5 +1,11 @@
 #include "studio_app/app_demo.h"
 
+#include "capture/keying/key_stage.h"
+#include "carve/carve_stage.h"
+#include "icp/track_stage.h"
+#include "live/live_pipeline.h"
+#include "live/session_player.h"
+
 #include "capture/keying/key_session.h"
 #include "capture/recorder.h"
 #include "capture/recording_convert.h"
@@ -42,6 +48,7 @@ std::string DemoOptions::Check() const {
   if (clean_plate_frames < 20) return "clean_plate_frames must be at least 20 (the clean-plate model needs them)";
   if (!(height >= 1.5 && height <= 2.0)) return "height must be within 1.50 .. 2.00 m";
   if (!(build >= 0 && build <= 1)) return "build must be within 0 .. 1";
+  if (!(live_seconds >= 0 && live_seconds <= 3600)) return "live_seconds must be within 0 .. 3600";
   return {};
 }
 
@@ -310,6 +317,34 @@ int RunDemo(const DemoOptions& o) {
     report_seconds = Since(t_report);
   }
 
+  // The same performance as the live studio runs it: its frames in memory through key, carve and
+  // track, pipelined, at the rig's 30 fps, framesets dropped when the pipeline is behind.
+  std::string live_summary;
+  if (o.live_seconds > 0) {
+    Stage("live: the performance's frames in memory through key, carve and track, pipelined, for " +
+          std::to_string(int(std::lround(o.live_seconds))) + " s (docs/live.md)");
+    auto played = std::make_shared<const Session>(Session::Open(perf.session_dir));
+    auto key = std::make_shared<const keying::KeyStage>(played, keying::KeySessionOptions{}, nullptr, nullptr,
+                                                        StageIo::kMemory);
+    SessionCarveOptions lco;
+    lco.carve.voxel_size = 0.01;
+    lco.carve.mesh = false;
+    lco.write_ply = lco.write_obj = false;
+    auto carve = std::make_shared<const CarveStage>(played, lco, StageIo::kMemory);
+    auto track = std::make_shared<const TrackStage>(played, scan_result.template_path, TrackOptions{}, StageIo::kMemory);
+    const std::vector<Frameset> frames = live::PreloadFramesets(*played, 30);
+    live::LivePipeline pipeline(key, carve, track, live::LiveOptions{});
+    live::PlayFramesets(frames, played->info().fps, o.live_seconds, pipeline);
+    const live::LiveResult lr = pipeline.Finish();
+    std::cout << lr.Summary() << "\n";
+    const std::string stats = (out / "live_stats.json").string();
+    WriteFileAtomically(stats, lr.ToJson());
+    char line[256];
+    std::snprintf(line, sizeof line, "  live: %.1f fps, latency p50 %.0f ms, p95 %.0f ms, %d of %d framesets dropped (%s)\n",
+                  lr.fps, lr.latency_ms.p50, lr.latency_ms.p95, lr.frames_dropped, lr.frames_in, stats.c_str());
+    live_summary = line;
+  }
+
   Stage("Summary");
   const int n = perf_session.info().frame_count;
   std::printf("  wall time: simulate %.1f s, record %.1f s, key %.1f s, carve %.1f s, scan %.1f s, track %.1f s, "
@@ -339,6 +374,7 @@ int RunDemo(const DemoOptions& o) {
               " fit.csv; filtered: motion_filtered.*)\n",
               mo.out_dir.c_str());
   if (!report_path.empty()) std::printf("  report: %s\n", report_path.c_str());
+  std::printf("%s", live_summary.c_str());
   std::printf("  total %.1f s. Everything is under %s\n", Since(t0), out.string().c_str());
   return tracked.ok > 0 ? 0 : 4;
 }

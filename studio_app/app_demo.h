@@ -20,6 +20,7 @@ struct DemoOptions {
   unsigned seed = 1;
   bool aravis = true;                    // record through Aravis fake cameras (false: use the renders directly)
   bool report = true;                    // render the report (needs Xvfb when no display is set)
+  double live_seconds = 5;               // >= 0: the performance played live for this long at the end (0 = not)
   std::string Check() const;
 };
 

@@ -21,6 +21,9 @@ void AddDemoCommand(CLI::App& app) {
   demo->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   demo->add_flag("!--no-aravis", o->aravis, "Use the renders directly instead of recording through Aravis fake cameras");
   demo->add_flag("!--no-report", o->report, "Skip the rendered report");
+  demo->add_option("--live-seconds", o->live_seconds,
+                   "At the end, play the performance live (key, carve, track in memory) for this long (0 = not)")
+      ->capture_default_str();
   demo->callback([o] {
     const int rc = RunDemo(*o);
     if (rc != 0) std::exit(rc);

@@ -14,6 +14,7 @@
 #include "common/input_error.h"
 #include "icp/track_stage.h"
 #include "live/live_pipeline.h"
+#include "live/session_player.h"
 #include "capture/pixel_format.h"
 #include "capture/session_playback.h"
 #include "rigs/rig_io.h"
@@ -75,25 +76,6 @@ void CheckSameRig(const Session& played, const Session& plates) {
                      played.dir() + " (its cameras differ); use clean plates of the same rig.");
 }
 
-// The played session's frames, decoded into memory before the clock starts: PNG decoding is not
-// part of what a live camera delivers.
-std::vector<Frameset> Preload(const Session& session, int count) {
-  const int first = session.first_frame();
-  const int n = std::min(count, session.end_frame() - first);
-  if (n <= 0) throw InputError("live: the session " + session.dir() + " has no frames to play.");
-  std::vector<Frameset> frames(static_cast<std::size_t>(n));
-  const std::size_t cameras = session.rig().cameras.size();
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    frames[f].frame = first + int(f);
-    frames[f].cameras.resize(cameras);
-  }
-  tbb::parallel_for(std::size_t(0), std::size_t(n) * cameras, [&](std::size_t k) {
-    const std::size_t f = k / cameras, c = k % cameras;
-    frames[f].cameras[c] = keying::ReadCameraImage(session, int(c), frames[f].frame);
-  });
-  return frames;
-}
-
 using Seconds = std::chrono::duration<double>;
 live::LiveClock::duration Ticks(double seconds) {
   return std::chrono::duration_cast<live::LiveClock::duration>(Seconds(seconds));
@@ -120,19 +102,6 @@ class Progress {
   live::LiveClock::time_point start_, next_;
 };
 
-// --play: the preloaded frames handed in a loop on the wall clock's frame grid, as cameras would.
-void PlayFrames(const std::vector<Frameset>& frames, double fps, double duration, double progress_s,
-                live::LivePipeline& pipeline) {
-  Progress progress(pipeline, progress_s);
-  const auto start = live::LiveClock::now();
-  for (long long k = 0;; ++k) {
-    const auto due = start + Ticks(double(k) / fps);
-    if (due - start >= Ticks(duration)) break;
-    std::this_thread::sleep_until(due);
-    pipeline.Push(frames[std::size_t(k % (long long)frames.size())], live::LiveClock::now());
-    progress.Tick();
-  }
-}
 
 // --simulated: a short take rendered by the simulator (frames/ and clean_plate/, no ground truth).
 std::string RenderTake(const LiveCommand& c, double fps, const std::string& dir) {
@@ -268,7 +237,7 @@ void Run(const LiveCommand& c) {
   std::vector<Frameset> frames;
   if (!c.simulated) {
     std::cout << "live: reading up to " << c.preload << " frames of " << played->dir() << " into memory ..." << std::endl;
-    frames = Preload(*played, c.preload);
+    frames = live::PreloadFramesets(*played, c.preload);
   }
   std::cout << "live: " << (c.simulated ? "streaming the take through the fake cameras" : "playing the frames in a loop")
             << " at " << fps << " fps for " << c.duration << " s, " << played->rig().cameras.size() << " cameras, "
@@ -296,10 +265,12 @@ void Run(const LiveCommand& c) {
     };
   }
   live::LivePipeline pipeline(key, carve, track, lo, on_frame);
-  if (c.simulated)
+  if (c.simulated) {
     StreamThroughCameras(session_dir, fps, c.duration, c.progress, pipeline);
-  else
-    PlayFrames(frames, fps, c.duration, c.progress, pipeline);
+  } else {
+    Progress progress(pipeline, c.progress);
+    live::PlayFramesets(frames, fps, c.duration, pipeline, [&progress] { progress.Tick(); });
+  }
   const live::LiveResult r = pipeline.Finish();
   std::cout << r.Summary() << std::endl;
   if (sender) {
