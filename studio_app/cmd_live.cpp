@@ -7,6 +7,7 @@
 #include "studio_app/app_data_dir.h"
 
 #include "capture/camera_array.h"
+#include "capture/recorder.h"
 #include "capture/keying/key_session.h"
 #include "capture/keying/key_stage.h"
 #include "carve/carve_stage.h"
@@ -58,6 +59,7 @@ struct LiveCommand {
   bool wait = false;
   bool from_template = false;
   std::string stats;
+  std::string record;         // --simulated: also record the raw take here, as `hullcap record` does
   bool stream = false;        // send every pose as a skeleton stream (docs/streaming.md)
   std::string stream_to;      // HOST:PORT; implies stream
   stream::StreamRigOptions stream_rig;
@@ -172,10 +174,51 @@ void StreamThroughCameras(const std::string& take_dir, double fps, double durati
   std::cout << "cameras: " << array.Stats().LiveLine() << std::endl;
 }
 
+// --simulated --record DIR: the same cameras through the studio's recorder, so the raw take is
+// recorded whole (as `hullcap record` writes it) while its framesets, converted to BGR by the
+// recorder's live hook, go through the pipeline. The hook takes the newest frameset: one arriving
+// while it is still busy is skipped for the pipeline (never for the recording) and counted.
+void RecordThroughCameras(const std::string& take_dir, const std::string& record_dir, double fps, double duration,
+                          double progress_s, live::LivePipeline& pipeline) {
+  const capture::SessionPlayback play = capture::PlaySession(take_dir);
+  capture::RecordOptions ro;
+  ro.out_dir = record_dir;
+  ro.rig = play.session->rig();
+  ro.profile.pixel_format = capture::PixelFormat::kRGB8;
+  ro.profile.frame_rate = fps;
+  ro.simulated = true;
+  ro.simulation = play.studio;
+  ro.seconds = duration;
+  ro.frame_offset = play.first_frame;
+  Progress progress(pipeline, progress_s);
+  ro.live_hook = [&](const capture::LiveFrameset& lf) {
+    Frameset fs;
+    fs.frame = play.first_frame + int(lf.seq % std::max(1, play.frame_count));
+    fs.cameras.resize(lf.images.size());
+    for (std::size_t c = 0; c < lf.images.size(); ++c) {
+      fs.cameras[c].image = lf.images[c];
+      if (lf.images[c].empty()) fs.cameras[c].problem = lf.cameras[c] + " delivered no frame for frameset " + std::to_string(lf.seq);
+    }
+    pipeline.Push(std::move(fs), live::LiveClock::now());
+    progress.Tick();
+  };
+  std::cout << "live: preparing the fake cameras and recording to " << record_dir << " ..." << std::endl;
+  const capture::RecordResult r = capture::Record(ro);
+  std::cout << "  " << r.Summary() << "\n";
+  if (r.live_skipped > 0)
+    std::cout << "  the pipeline's hand-in was busy for " << r.live_skipped << " of " << (r.live_framesets + r.live_skipped)
+              << " framesets (recorded, not handed in)\n";
+  if (!r.ok()) throw InputError("live: the recording '" + record_dir + "' stopped: " + r.message);
+}
+
 void Run(const LiveCommand& c) {
   if (!c.no_window)
     throw InputError("live: there is no live window yet; run headless with --no-window (figures with --stats).");
   if (c.play.empty() == !c.simulated) throw InputError("live: give one source: --play SESSION or --simulated.");
+  if (!c.record.empty() && !c.simulated)
+    throw InputError("live: --record records the cameras' take; with --play the take is recorded already (use --simulated).");
+  if (!c.record.empty() && std::filesystem::exists(c.record))
+    throw InputError("live: the recording folder '" + c.record + "' exists already; choose a new one.");
   if (!std::filesystem::is_regular_file(c.template_path))
     throw InputError("live: the template file '" + c.template_path + "' does not exist (make one with 'hullcap scan').");
   if (!(c.duration > 0)) throw InputError("live: --duration must be more than 0 seconds.");
@@ -265,7 +308,9 @@ void Run(const LiveCommand& c) {
     };
   }
   live::LivePipeline pipeline(key, carve, track, lo, on_frame);
-  if (c.simulated) {
+  if (c.simulated && !c.record.empty()) {
+    RecordThroughCameras(session_dir, c.record, fps, c.duration, c.progress, pipeline);
+  } else if (c.simulated) {
     StreamThroughCameras(session_dir, fps, c.duration, c.progress, pipeline);
   } else {
     Progress progress(pipeline, c.progress);
@@ -320,6 +365,8 @@ void AddLiveCommand(CLI::App& app) {
   cmd->add_flag("--from-template", c->from_template,
                 "Fit every frame from the template alone (default: from the last good pose)");
   cmd->add_option("--stats", c->stats, "Write the figures as JSON to this file (docs/live.md)");
+  cmd->add_option("--record", c->record,
+                  "--simulated: also record the raw take into this (new) recording folder, as 'hullcap record' does");
   cmd->add_flag("--stream", c->stream, "Send every pose as a skeleton stream to 127.0.0.1:14747 (docs/streaming.md)");
   cmd->add_option("--stream-to", c->stream_to, "Send the skeleton stream to HOST:PORT (implies --stream)");
   cmd->add_option("--stream-names", c->stream_rig.names, "Streamed joint names: hullcap, mixamo, humanik or unreal")

@@ -147,5 +147,37 @@ TEST(LiveCommandTest, StreamsASimulatedTakeThroughTheFakeCameras) {
   if (!std::getenv("HULLCAP_KEEP_TEST_FILES")) fs::remove_all(dir);
 }
 
+// --record: the raw take recorded whole while its framesets go through the pipeline; the recording
+// then converts to a session as `hullcap record`'s does.
+TEST(LiveCommandTest, RecordsTheRawTakeWhileRunningLive) {
+  const fs::path dir = fs::temp_directory_path() / ("hullcap_live_record_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const testing::LiveTake take = testing::MakeLiveTake(dir, 1);  // for its template
+  const std::string rig = (dir / "rig.json").string();
+  SaveRig(testing::LiveTakeRig(), rig);
+  const std::string stats = (dir / "stats.json").string();
+  const std::string recording = (dir / "recording").string();
+  const testing::CommandRun run =
+      Hullcap("live --simulated --rig " + rig + " --sim-frames 3 --template " + take.template_path +
+              " --duration 2 --fps 10 --no-window --record " + recording + " --stats " + stats);
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(testing::Slurp(stats));
+  EXPECT_GT(j.at("frames_processed").get<int>(), 0);
+  EXPECT_EQ(j.at("frames_in").get<int>(), j.at("frames_processed").get<int>() + j.at("frames_dropped").get<int>());
+  // The recording holds every frameset of the run (about 20 at 10 fps), more than the pipeline kept.
+  const std::string session = (dir / "session").string();
+  const testing::CommandRun convert = Hullcap("record to-session " + recording + " --out " + session);
+  ASSERT_EQ(convert.code, 0) << convert.output;
+  const nlohmann::json info = nlohmann::json::parse(testing::Slurp(fs::path(session) / "session.json"));
+  EXPECT_GE(info.at("frame_count").get<int>(), 15) << info.dump();
+  EXPECT_GE(info.at("frame_count").get<int>(), j.at("frames_processed").get<int>());
+  // Refused: --record with --play (already recorded), and an existing folder.
+  EXPECT_NE(Hullcap("live --play " + session + " --template " + take.template_path + " --no-window --record " +
+                    (dir / "again").string()).code, 0);
+  EXPECT_NE(Hullcap("live --simulated --rig " + rig + " --sim-frames 3 --template " + take.template_path +
+                    " --duration 1 --no-window --record " + recording).code, 0);
+  if (!std::getenv("HULLCAP_KEEP_TEST_FILES")) fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace hullcap
