@@ -29,12 +29,12 @@ namespace fs = std::filesystem;
 // Unusable silhouettes listed in the keyer's silhouettes/keying.json ("hullcap-keying/1"): per
 // camera ("name"), per frame the reason (KeyerFlagReason). The file is optional (silhouettes from
 // elsewhere); the flags that make a silhouette unusable are the session format's kUnusableFlags.
-std::map<std::pair<std::string, int>, std::string> ReadKeyingFlags(const std::string& path) {
+std::map<std::pair<std::string, int>, std::string> ReadKeyingFlags(const std::string& path, const std::string& text) {
   std::map<std::pair<std::string, int>, std::string> flags;
-  if (!fs::exists(path)) return flags;
+  if (text.empty()) return flags;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadFile(path));
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError("keying file '" + path + "' is not valid JSON (" + e.what() + ")");
   }
@@ -59,12 +59,12 @@ std::map<std::pair<std::string, int>, std::string> ReadKeyingFlags(const std::st
 // Per frame, what keying.json says about it (every camera's flags and warning), so that a frame is
 // carved again when its keying changed, not whenever keying.json was rewritten (every run of
 // `hullcap key` rewrites it). A file that is missing or not JSON enters as a whole.
-std::map<int, std::string> KeyingPerFrame(const std::string& path, std::string* whole) {
+std::map<int, std::string> KeyingPerFrame(const std::string& text, std::string* whole) {
   std::map<int, std::string> per_frame;
   *whole = "";
-  if (!fs::exists(path)) return per_frame;
+  if (text.empty()) return per_frame;
   try {
-    const nlohmann::json j = nlohmann::json::parse(ReadFile(path));
+    const nlohmann::json j = nlohmann::json::parse(text);
     for (const auto& cam : j.at("cameras")) {
       const std::string name = cam.value("name", "");
       for (const auto& f : cam.at("frames"))
@@ -73,7 +73,7 @@ std::map<int, std::string> KeyingPerFrame(const std::string& path, std::string* 
     }
   } catch (const std::exception&) {
     per_frame.clear();
-    *whole = ReadFile(path);
+    *whole = text;
   }
   return per_frame;
 }
@@ -103,8 +103,11 @@ CarveStage::CarveStage(std::shared_ptr<const Session> session, const SessionCarv
   options_json_ = CarveOptionsToJson(options);
   out_dir_ = options.out_dir.empty() ? layout.HullsDir() : options.out_dir;
   if (io == StageIo::kMemory) return;
-  keyer_flags_ = ReadKeyingFlags(layout.KeyingReport());
-  keying_per_frame_ = KeyingPerFrame(layout.KeyingReport(), &keying_whole_);
+  // keying.json is optional (silhouettes from elsewhere); read once for the flags and the fingerprint.
+  const std::string keying_path = layout.KeyingReport();
+  const std::string keying_text = fs::exists(keying_path) ? ReadFile(keying_path) : std::string();
+  keyer_flags_ = ReadKeyingFlags(keying_path, keying_text);
+  keying_per_frame_ = KeyingPerFrame(keying_text, &keying_whole_);
   // At least a square metre of surface per frame, 12 bytes a surface voxel (a body has about two).
   const double v = options.carve.voxel_size;
   RequireFreeSpace(out_dir_, std::uintmax_t(double(end - first) * 12.0 / (v * v)),

@@ -12,14 +12,10 @@
 #include "skeleton/template_io.h"
 
 #include <nlohmann/json.hpp>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <mutex>
 #include <sstream>
 
 namespace hullcap {
@@ -174,49 +170,7 @@ TrackSessionResult TrackSession(const std::string& session_dir, const std::strin
                                 const TrackOptions& options, const std::function<void(int, int)>& progress) {
   const std::string problem = options.Check();
   if (!problem.empty()) throw InputError("track options: " + problem);
-  const auto t0 = std::chrono::steady_clock::now();
-  const TrackStage stage(std::make_shared<const Session>(Session::Open(session_dir)), template_path, options);
-  const std::vector<int>& frames = stage.frames();
-  const int n = int(frames.size());
-  TrackSessionResult result;
-  result.out_dir = stage.out_dir();
-  std::error_code ec;
-  fs::create_directories(result.out_dir, ec);
-  if (ec) throw InputError("track: cannot create " + result.out_dir + " (" + ec.message() + ").");
-  WriteFileAtomically(TrackingFiles(result.out_dir).Options(), TrackOptionsToJson(options));
-  result.frames.resize(std::size_t(n));
-  std::atomic<int> done{0};
-  std::mutex progress_mutex;
-  auto report = [&] {
-    const int d = ++done;
-    if (progress) {
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      progress(d, n);
-    }
-  };
-  tbb::enumerable_thread_specific<FitWorkspace> workspaces;  // one per thread that fits frames
-  auto track = [&](int i, const BodyPose* start) {
-    result.frames[std::size_t(i)] = stage.Track(stage.ReadHull(frames[std::size_t(i)]), start, &workspaces.local());
-    stage.WritePose(result.frames[std::size_t(i)]);
-    report();
-  };
-  if (options.from_previous) {
-    for (int i = 0; i < n; ++i) {
-      const TrackedFrame* prev = i > 0 ? &result.frames[std::size_t(i - 1)] : nullptr;
-      track(i, prev && prev->fit.status == FitStatus::kOk ? &prev->fit.pose : nullptr);
-    }
-  } else {
-    tbb::parallel_for(0, n, [&](int i) { track(i, nullptr); });
-  }
-  for (const TrackedFrame& t : result.frames) {
-    result.ok += t.fit.status == FitStatus::kOk;
-    result.poor += t.fit.status == FitStatus::kPoor;
-    result.failed += t.fit.status == FitStatus::kFailed;
-    result.missing_hulls += t.hull.empty();
-  }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  stage.WriteSummary(result.frames, result.seconds);
-  return result;
+  return TrackStage(std::make_shared<const Session>(Session::Open(session_dir)), template_path, options).TrackAll(progress);
 }
 
 std::string TrackHullDir(const std::string& session_dir, const TrackOptions& options) {

@@ -1,11 +1,17 @@
 #include "icp/track_stage.h"
 
+#include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
 #include "session/session_layout.h"
 #include "skeleton/template_io.h"
 
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
 #include <filesystem>
+#include <mutex>
 
 namespace hullcap {
 
@@ -130,6 +136,50 @@ void TrackStage::Finish(const std::vector<FrameRecord>& records) {
   }
   result_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - created_).count();
   WriteSummary(result_.frames, result_.seconds);
+}
+
+TrackSessionResult TrackStage::TrackAll(const std::function<void(int, int)>& progress) const {
+  const std::vector<int>& frames = frames_;
+  const int n = int(frames.size());
+  TrackSessionResult result;
+  result.out_dir = out_dir_;
+  std::error_code ec;
+  fs::create_directories(result.out_dir, ec);
+  if (ec) throw InputError("track: cannot create " + result.out_dir + " (" + ec.message() + ").");
+  WriteFileAtomically(TrackingFiles(result.out_dir).Options(), options_json_);
+  result.frames.resize(std::size_t(n));
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  auto report = [&] {
+    const int d = ++done;
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(d, n);
+    }
+  };
+  tbb::enumerable_thread_specific<FitWorkspace> workspaces;  // one per thread that fits frames
+  auto track = [&](int i, const BodyPose* start) {
+    result.frames[std::size_t(i)] = Track(ReadHull(frames[std::size_t(i)]), start, &workspaces.local());
+    WritePose(result.frames[std::size_t(i)]);
+    report();
+  };
+  if (options_.from_previous) {
+    for (int i = 0; i < n; ++i) {
+      const TrackedFrame* prev = i > 0 ? &result.frames[std::size_t(i - 1)] : nullptr;
+      track(i, prev && prev->fit.status == FitStatus::kOk ? &prev->fit.pose : nullptr);
+    }
+  } else {
+    tbb::parallel_for(0, n, [&](int i) { track(i, nullptr); });
+  }
+  for (const TrackedFrame& t : result.frames) {
+    result.ok += t.fit.status == FitStatus::kOk;
+    result.poor += t.fit.status == FitStatus::kPoor;
+    result.failed += t.fit.status == FitStatus::kFailed;
+    result.missing_hulls += t.hull.empty();
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - created_).count();
+  WriteSummary(result.frames, result.seconds);
+  return result;
 }
 
 }  // namespace hullcap

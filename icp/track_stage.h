@@ -16,6 +16,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,10 +65,13 @@ class TrackStage final : public FrameStage {
   const IcpModel& model() const { return *model_; }
   const BodyTemplate& body() const { return *body_; }
   const TrackOptions& options() const { return options_; }
-  const std::string& template_path() const { return template_path_; }
   const std::string& out_dir() const { return out_dir_; }
   // After Finish: every frame in frame order (frames without a result failed, with the reason).
   const TrackSessionResult& result() const { return result_; }
+  // The whole session in this process (TrackSession): frames in parallel, or one after another from
+  // the previous ok pose with options.from_previous; every pose file, track_options.json and the
+  // summary written. progress(done, total) after each frame. Its seconds count from construction.
+  TrackSessionResult TrackAll(const std::function<void(int, int)>& progress = nullptr) const;
   // The summary files from the frames in frame order; seconds: the run's wall-clock time.
   void WriteSummary(const std::vector<TrackedFrame>& frames, double seconds) const;
 

@@ -55,8 +55,7 @@ void AddTrackCommand(CLI::App& app) {
     distributed::RunSummary run;
     if (from_previous) {  // frames chained: one process, in order, no resume
       ProgressBar bar("track", !*quiet);
-      r = TrackSession(*session, stage->template_path(), stage->options(),
-                       [&bar](int done, int total) { bar.Update(done, total); });
+      r = stage->TrackAll([&bar](int done, int total) { bar.Update(done, total); });
       bar.Finish();
     } else {
       ProgressBar bar("track", !*quiet && distributed::IsCoordinatorProcess(ro.mpi));

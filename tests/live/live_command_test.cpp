@@ -4,11 +4,8 @@
 #include "tests/studio_app/command_run.h"
 #include "rigs/rig_io.h"
 #include "studio_app/stream/skeleton_stream_format.h"
+#include "tests/stream/udp_receiver.h"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -69,17 +66,8 @@ TEST(LiveCommandTest, StreamsEveryPoseAsItIsReady) {
   const fs::path dir = fs::temp_directory_path() / ("hullcap_live_stream_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const testing::LiveTake take = testing::MakeLiveTake(dir, 2);
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  ASSERT_GE(fd, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  socklen_t len = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  const int port = ntohs(a.sin_port);
-  int buffer = 4 << 20;  // room for every datagram of the run: the test reads after the command ends
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+  testing::UdpReceiver rx;
+  const int port = rx.port();
 
   const std::string stats = (dir / "stats.json").string();
   const testing::CommandRun run =
@@ -92,18 +80,14 @@ TEST(LiveCommandTest, StreamsEveryPoseAsItIsReady) {
 
   int descriptions = 0, frames = 0, ok = 0;
   std::size_t joints = 0;
-  pollfd p{fd, POLLIN, 0};
-  while (::poll(&p, 1, 300) > 0) {
-    std::vector<std::uint8_t> b(65536);
-    const ssize_t n = ::recv(fd, b.data(), b.size(), 0);
-    if (n <= 0) break;
-    const stream::MessageHeader h = stream::DecodeMessageHeader(b.data(), std::size_t(n));
+  for (const std::vector<std::uint8_t>& b : rx.Drain(300)) {
+    const stream::MessageHeader h = stream::DecodeMessageHeader(b.data(), b.size());
     if (h.type == stream::MessageType::kDescription) {
-      joints = stream::DecodeSkeletonDescription(b.data(), std::size_t(n)).joints.size();
+      joints = stream::DecodeSkeletonDescription(b.data(), b.size()).joints.size();
       ++descriptions;
       continue;
     }
-    const stream::SkeletonFrame f = stream::DecodeSkeletonFrame(b.data(), std::size_t(n));
+    const stream::SkeletonFrame f = stream::DecodeSkeletonFrame(b.data(), b.size());
     ++frames;
     if (f.status != stream::FrameStatus::kOk) continue;
     ++ok;
@@ -114,7 +98,6 @@ TEST(LiveCommandTest, StreamsEveryPoseAsItIsReady) {
       EXPECT_LT(jp.position.z(), 2.3f);
     }
   }
-  ::close(fd);
   EXPECT_GE(descriptions, 1);
   EXPECT_EQ(joints, 21u);  // the export rig: 17 tracked joints, clavicles and toes
   EXPECT_EQ(frames, j.at("frames_processed").get<int>());

@@ -10,6 +10,8 @@
 #include "studio_app/export/tracked_clip.h"
 #include "tests/support/synthetic_body.h"
 
+#include "tests/stream/udp_receiver.h"
+
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
@@ -23,38 +25,7 @@
 namespace hullcap::stream {
 namespace {
 
-// A UDP socket on 127.0.0.1 at a free port.
-class Receiver {
- public:
-  Receiver() {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = 0;
-    EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    socklen_t len = sizeof a;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-    int big = 4 << 20;
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &big, sizeof big);
-  }
-  ~Receiver() { ::close(fd_); }
-  int port() const { return port_; }
-  // The next datagram, or empty when none comes within 5 s (the datagrams were sent before).
-  std::vector<std::uint8_t> Next() {
-    pollfd p{fd_, POLLIN, 0};
-    if (::poll(&p, 1, 5000) <= 0) return {};
-    std::vector<std::uint8_t> b(65536);
-    const ssize_t n = ::recv(fd_, b.data(), b.size(), 0);
-    b.resize(n > 0 ? std::size_t(n) : 0);
-    return b;
-  }
-
- private:
-  int fd_ = -1;
-  int port_ = 0;
-};
+using Receiver = testing::UdpReceiver;
 
 struct Fixture {
   SyntheticBody body = MakeSyntheticBody();

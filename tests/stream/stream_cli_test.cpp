@@ -13,6 +13,8 @@
 
 #include "../studio_app/command_run.h"
 
+#include "tests/stream/udp_receiver.h"
+
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
@@ -40,38 +42,7 @@ using testing::Slurp;
 
 constexpr int kFrames = 12, kFailed = 5, kUntracked = 11;
 
-class Receiver {
- public:
-  Receiver() {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    socklen_t len = sizeof a;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-  }
-  ~Receiver() { ::close(fd_); }
-  int port() const { return port_; }
-  // Every datagram already queued (the sender has finished).
-  std::vector<std::vector<std::uint8_t>> Drain() {
-    std::vector<std::vector<std::uint8_t>> out;
-    pollfd p{fd_, POLLIN, 0};
-    while (::poll(&p, 1, 200) > 0) {
-      std::vector<std::uint8_t> b(65536);
-      const ssize_t n = ::recv(fd_, b.data(), b.size(), 0);
-      if (n <= 0) break;
-      b.resize(std::size_t(n));
-      out.push_back(std::move(b));
-    }
-    return out;
-  }
-
- private:
-  int fd_ = -1;
-  int port_ = 0;
-};
+using Receiver = testing::UdpReceiver;
 
 class StreamCliTest : public ::testing::Test {
  protected:
