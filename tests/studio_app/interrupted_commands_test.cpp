@@ -129,7 +129,8 @@ std::string Slurp(const fs::path& p) {
 }
 
 std::string KillPoint(int k, double at, std::size_t files) {
-  return ", killed " + (k % 2 == 0 ? "after " + std::to_string(at) + " s" : "once " + std::to_string(files) + " files were there") + ": ";
+  return ", kill " + std::to_string(k) + " " +
+         (files == 0 ? "after " + std::to_string(at) + " s" : "once " + std::to_string(files) + " files were there") + ": ";
 }
 
 bool IsTiming(const std::string& key) {
@@ -292,14 +293,11 @@ class InterruptedCommands : public ::testing::Test {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> within(0.0, 1.0);
     int interrupted = 0, partial = 0;
-    for (int k = 0; k < points; ++k) {
+    // One kill at `at` seconds (files == 0) or at the file count, then the command again, which must
+    // end with the uninterrupted run's files.
+    const auto kill_and_rerun = [&](int k, double at, std::size_t files) {
       Reset(stage);
-      const double at = seconds * (k / 2 + within(rng)) / ((points + 1) / 2);
-      // In the first half of its writes: a command that writes its files in one short burst goes on
-      // writing between the count being seen and the kill landing (more so on a loaded machine).
-      const std::size_t files =
-          watched_before + 1 + std::size_t(within(rng) * double(watched_after - watched_before - 1) / 2);
-      const bool killed = k % 2 == 0 ? RunAndKill(args, std::chrono::microseconds(long(at * 1e6)))
+      const bool killed = files == 0 ? RunAndKill(args, std::chrono::microseconds(long(at * 1e6)))
                                      : RunAndKillAtFileCount(args, watched, files);
       interrupted += killed;
       const std::size_t left = Tree(Work()).size();
@@ -307,9 +305,20 @@ class InterruptedCommands : public ::testing::Test {
       ASSERT_EQ(Hullcap(args), 0) << "hullcap " << args << " again after kill " << k;
       for (const std::string& d : Differences(expected, Tree(Work())))
         ADD_FAILURE() << stage << KillPoint(k, at, files) << d << " after the second run";
+    };
+    for (int k = 0; k < points; ++k) {
+      const double at = seconds * (k / 2 + within(rng)) / ((points + 1) / 2);
+      // In the first half of its writes: a command that writes its files in one short burst goes on
+      // writing between the count being seen and the kill landing (more so on a loaded machine).
+      const std::size_t files =
+          watched_before + 1 + std::size_t(within(rng) * double(watched_after - watched_before - 1) / 2);
+      kill_and_rerun(k, at, k % 2 == 0 ? 0 : files);
     }
-    std::printf("%s: uninterrupted %.2f s, %d files; %d of %d kills interrupted it, %d of them half-way through "
-                "its writing\n", stage.c_str(), seconds, int(expected.size()), interrupted, points, partial);
+    // A burst of writes can outrun every kill aimed at it by chance: further kills at its first file,
+    // each checked the same way, until one lands inside it (or these too miss, and the test fails).
+    for (int k = points; partial == 0 && k < points + 12; ++k) kill_and_rerun(k, 0, watched_before + 1);
+    std::printf("%s: uninterrupted %.2f s, %d files; %d kills interrupted it (%d planned), %d of them half-way "
+                "through its writing\n", stage.c_str(), seconds, int(expected.size()), interrupted, points, partial);
     // Kills that came after the end, or before the first file, prove little: some must land mid-write.
     EXPECT_GE(interrupted, points / 2) << stage << " ended before most kills";
     EXPECT_GE(partial, 1) << stage << ": no kill landed while it was writing";
