@@ -138,6 +138,21 @@ void SolveChosen(const FrameContext& ctx, const RootRanker& ranker, const std::v
   }
 }
 
+// Tracking's first try: the start pose's root ranked both ways and the better solved and refined,
+// as SolveChosen does with a lone hypothesis. Returns whether that fit is confident (then it is the
+// answer, in search->best).
+bool SolveStartPoseFirst(const FrameContext& ctx, const RootRanker& ranker, const Hypothesis& start,
+                         FrameSearch* search) {
+  std::vector<Hypothesis> fitted;
+  ranker.Rank(start, &fitted);
+  search->distinct = DistinctHypotheses(fitted, true, ctx.options.root_search);
+  search->used.assign(search->distinct.size(), false);
+  search->used[0] = true;
+  SolveChosen(ctx, ranker, {0}, search);
+  SetStatus(ctx.options, ctx.model.kinematics(), &search->best);
+  return Confident(ctx.options, ctx.model.kinematics(), search->best);
+}
+
 // Whether the trunk (root and the segments above it) matched: then what failed is a limb.
 bool TrunkMatched(const FrameFit& fit, const std::vector<int>& trunk, const FrameFitOptions& o) {
   bool matched = fit.status != FitStatus::kFailed;
@@ -329,10 +344,23 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
   ws.coarse_ready.assign(std::size_t(km.JointCount()), 0);
   const FrameContext ctx{model, options, start, ws, ws.data, options.CoarseGrid()};
 
-  // The root starts, ranked; the distinct placements best first.
   const std::vector<int> trunk = TrunkJoints(model, options.root_trunk_segments);
   const RootRanker ranker(ctx, trunk);
   const std::vector<Hypothesis> starts = RootStarts(ctx, points);
+
+  // Tracking: the start pose's root alone, kept when it fits confidently (most frames of a take).
+  if (start && options.start_pose_first) {
+    FrameSearch quick;
+    if (SolveStartPoseFirst(ctx, ranker, starts.front(), &quick)) {
+      FrameFit& fit = quick.best;
+      fit.root_candidates = 1;
+      fit.hypotheses = quick.solved;
+      fit.seconds = seconds();
+      return std::move(fit);
+    }
+  }
+
+  // The root starts, ranked; the distinct placements best first.
   FrameSearch search;
   search.distinct = DistinctHypotheses(RankRootStarts(ranker, starts), start != nullptr, options.root_search);
 

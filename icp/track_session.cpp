@@ -70,6 +70,7 @@ std::string TrackOptionsToJson(const TrackOptions& o) {
               {"root_yaw_candidates", f.root_yaw_candidates},
               {"root_ranking_iterations", f.root_ranking_iterations},
               {"root_hypotheses", f.root_hypotheses},
+              {"start_pose_first", f.start_pose_first},
               {"accept_segment_ratio", f.accept_segment_ratio},
               {"root_trunk_segments", f.root_trunk_segments},
               {"data_spacing", f.data_spacing},

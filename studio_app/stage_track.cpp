@@ -19,9 +19,13 @@ class TrackStageCommand final : public StageCommand {
     o.Option("--count", t.frame_count, "Number of frames (-1 = all)");
     o.SessionPath("--hulls", t.hull_dir, "Folder of the hulls (default <session>/hulls)");
     o.SessionPath("--out", t.out_dir, "Output folder (default <session>/tracking)");
-    if (!o.batch())
+    if (!o.batch()) {
       o.Flag("--from-previous", t.from_previous,
              "Start each frame from the previous frame's pose (frames then run one after another)");
+      o.Flag("--full-search", full_search_,
+             "With --from-previous, still rank every root start and try every segment start on every frame "
+             "(slower; by default the previous pose is tried first and the rest only when it does not fit)");
+    }
     o.Option("--refine", t.fit.refine.iterations,
              "Iterations of the articulated refinement after the hierarchy (0 = the paper's hierarchy alone)");
     o.Option("--hypotheses", t.fit.root_hypotheses, "Root placements carried through the hierarchy");
@@ -43,6 +47,7 @@ class TrackStageCommand final : public StageCommand {
   TrackOptions Options() const {
     TrackOptions t = options_;
     t.fit.recover = !no_recover_;
+    t.fit.start_pose_first = !full_search_;
     return t;
   }
 
@@ -50,6 +55,7 @@ class TrackStageCommand final : public StageCommand {
   TrackOptions options_;
   std::string template_path_;
   bool no_recover_ = false;
+  bool full_search_ = false;
 };
 
 }  // namespace

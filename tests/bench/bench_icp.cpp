@@ -179,6 +179,35 @@ void BM_FitSession(benchmark::State& state, const IcpModel* model, const Session
   state.counters["poor_frames"] = poor;
 }
 
+// BM_TrackSession: the same frames tracked in order as the live studio and `hullcap track
+// --from-previous` do, one fit at a time (each from the previous pose when that fit was ok), with a
+// workspace kept; ms_per_frame is the wall time of one fit. Side by side: start_pose_first (the
+// default) and full_search (every root start ranked on every frame).
+void BM_TrackSession(benchmark::State& state, const IcpModel* model, const SessionFrames* f, FrameFitOptions o) {
+  const int frames = int(f->points.size());
+  double seconds = 0;
+  int poor = 0, quick = 0;
+  for (auto _ : state) {
+    FitWorkspace workspace;
+    BodyPose previous;
+    bool have_previous = false;
+    poor = quick = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < frames; ++i) {
+      const FrameFit fit = FitFrame(*model, f->points[i], f->normals[i], o, have_previous ? &previous : nullptr, &workspace);
+      have_previous = fit.status == FitStatus::kOk;
+      if (have_previous) previous = fit.pose;
+      poor += fit.status != FitStatus::kOk;
+      quick += fit.root_candidates == 1;
+    }
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  state.counters["ms_per_frame"] = 1000 * seconds / (double(state.iterations()) * std::max(1, frames));
+  state.counters["frames"] = frames;
+  state.counters["poor_frames"] = poor;
+  state.counters["start_pose_only"] = quick;
+}
+
 // Sessions on disk from the environment (see the top of the file); nothing when unset.
 void RegisterSessions() {
   const char* tpl = std::getenv("HULLCAP_BENCH_TEMPLATE");
@@ -206,6 +235,14 @@ void RegisterSessions() {
     for (const auto& [label, o] : {std::pair<std::string, FrameFitOptions>{"limb_recovery", FrameFitOptions{}},
                                    std::pair<std::string, FrameFitOptions>{"root_search", root_search}})
       benchmark::RegisterBenchmark(("BM_FitSession/" + name + "/" + label).c_str(), BM_FitSession, &model, f, o)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime()
+          ->Iterations(1);
+    FrameFitOptions full_search;
+    full_search.start_pose_first = false;
+    for (const auto& [label, o] : {std::pair<std::string, FrameFitOptions>{"start_pose_first", FrameFitOptions{}},
+                                   std::pair<std::string, FrameFitOptions>{"full_search", full_search}})
+      benchmark::RegisterBenchmark(("BM_TrackSession/" + name + "/" + label).c_str(), BM_TrackSession, &model, f, o)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime()
           ->Iterations(1);

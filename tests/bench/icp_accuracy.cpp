@@ -317,6 +317,7 @@ int main(int argc, char** argv) {
         {"refine.max_data_points", &o.refine.max_data_points}, {"refine.coarse_iterations", &o.refine.coarse_iterations},
         {"refine.coarse_data_points", &o.refine.coarse_data_points}, {"refine.label_every", &o.refine.label_every}};
     std::map<std::string, bool*> b = {{"recover", &o.recover}, {"limb_recovery_only", &o.limb_recovery_only},
+                                      {"start_pose_first", &o.start_pose_first},
                                       {"segment.data_to_model", &o.segment.data_to_model}};
     for (const std::string& kv : sets) {
       const std::size_t eq = kv.find('=');

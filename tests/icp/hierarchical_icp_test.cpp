@@ -86,6 +86,67 @@ TEST_F(HierarchicalIcpTest, StartPoseGivesTheSameAnswer) {
   }
 }
 
+// Tracking: from a nearby previous pose the start pose's root alone is ranked and solved (one root
+// candidate, one hierarchy) on most frames and gives the pose the full search gives; from a start turned round (a
+// previous pose that is wrong) the fit is not confident, so every root start is ranked and the
+// frame still comes out right.
+TEST_F(HierarchicalIcpTest, TrackingTriesTheStartPoseFirst) {
+  const KinematicModel& m = body_->model;
+  std::mt19937 rng(99);
+  FrameFitOptions full;
+  full.start_pose_first = false;
+  int quick_frames = 0;
+  for (int t = 0; t < 4; ++t) {
+    const BodyPose truth = RandomPose(*body_, RandomPoseOptions{}, rng);
+    BodyPose previous = truth;
+    for (int i = 1; i < m.JointCount(); ++i)
+      for (int k = 0; k < m.DofCount(i); ++k) previous.angles[i][k] += 0.04 * ((i + k + t) % 2 ? 1 : -1);
+    ClampToLimits(m, &previous);
+    const TemplateSurface data = SampleSyntheticSurface(*body_, truth, 0.01, 300 + t);
+    const FrameFit quick = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{}, &previous);
+    const FrameFit all = FitFrame(*model_, data.positions, data.normals, full, &previous);
+    EXPECT_EQ(quick.status, FitStatus::kOk) << quick.Summary();
+    EXPECT_EQ(all.root_candidates, 1 + full.root_yaw_candidates);
+    if (quick.root_candidates == 1) {
+      ++quick_frames;
+      EXPECT_EQ(quick.hypotheses, 1) << quick.Summary();
+      EXPECT_TRUE(quick.from_start_pose);
+    }
+    // As near the truth as the full search, segment by segment.
+    const auto wt = ForwardKinematics(m, truth);
+    auto off = [&](const FrameFit& f, int i) {
+      return std::acos(std::min(1.0, BoneDirectionWorld(f.world_from_joint, i).dot(BoneDirectionWorld(wt, i)))) * kRadToDeg;
+    };
+    for (int i = 0; i < m.JointCount(); ++i) {
+      EXPECT_LT(off(quick, i), off(all, i) + 0.5) << "pose " << t << " " << m.name(i);
+      EXPECT_LT((quick.world_from_joint[i].translation() - all.world_from_joint[i].translation()).norm(), 0.005)
+          << "pose " << t << " " << m.name(i);
+    }
+  }
+  EXPECT_GE(quick_frames, 3);
+
+  // The body turned half round since the previous pose (the data turned about the vertical through
+  // the root): the start's root alone cannot be confident, the full search takes over and finds
+  // what a fit without a start finds.
+  const BodyPose previous = RandomPose(*body_, RandomPoseOptions{}, rng);
+  TemplateSurface data = SampleSyntheticSurface(*body_, previous, 0.01, 400);
+  const Eigen::Vector3d up = model_->up();
+  const Eigen::Vector3d pivot = previous.root_position;
+  const Eigen::Matrix3d half = Eigen::AngleAxisd(3.14159265358979323846, up).toRotationMatrix();
+  for (std::size_t k = 0; k < data.positions.size(); ++k) {
+    data.positions[k] = (half * (data.positions[k].cast<double>() - pivot) + pivot).cast<float>();
+    data.normals[k] = (half * data.normals[k].cast<double>()).cast<float>();
+  }
+  const FrameFit fit = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{}, &previous);
+  const FrameFit fresh = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{});
+  EXPECT_GT(fit.root_candidates, 1) << fit.Summary();
+  EXPECT_EQ(fit.status, FitStatus::kOk) << fit.Summary();
+  EXPECT_EQ(fresh.status, FitStatus::kOk) << fresh.Summary();
+  for (int i = 0; i < m.JointCount(); ++i)
+    EXPECT_LT((fit.world_from_joint[i].translation() - fresh.world_from_joint[i].translation()).norm(), 0.01)
+        << m.name(i);
+}
+
 // A frame whose first root hypothesis fits well is not solved again from the turned-round one; solving
 // every hypothesis (accept_segment_ratio = 1) gives the same pose.
 TEST_F(HierarchicalIcpTest, AConfidentFirstHypothesisIsAccepted) {
