@@ -9,7 +9,7 @@ PACKAGES=(
   libopencv-dev libopencv-contrib-dev
   libpcl-dev libflann-dev libnanoflann-dev
   libopenmesh-dev libvtk9-dev
-  libaravis-dev aravis-tools
+  libaravis-dev aravis-tools liblo-dev
   libceres-dev libtomlplusplus-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev

@@ -7,6 +7,7 @@
 #include "common/input_error.h"
 #include "session/session.h"
 #include "studio_app/app_tracked_session.h"
+#include "studio_app/stream/osc_skeleton_sender.h"
 #include "studio_app/stream/skeleton_stream_rig.h"
 #include "studio_app/stream/skeleton_stream_sender.h"
 
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <thread>
 
 namespace hullcap::app {
@@ -31,6 +33,7 @@ struct StreamArgs {
   std::string template_path;
   std::string tracking_dir;
   std::string target = "127.0.0.1:" + std::to_string(stream::kDefaultStreamPort);
+  std::string osc_target;  // HOST:PORT: the same poses as OSC bundles too
   double fps = -1;  // < 0: the session's
   bool loop = false;
   bool quiet = false;
@@ -49,6 +52,12 @@ void Stream(const StreamArgs& a) {
   const TrackedSession t = LoadTrackedSession(session, a.tracking_dir, a.template_path, "stream");
   const stream::SkeletonStreamRig rig(t.body.model, session.info().fps, a.rig);
   stream::SkeletonStreamSender sender(so, rig.description());
+  std::unique_ptr<stream::OscSkeletonSender> osc;
+  if (!a.osc_target.empty()) {
+    stream::SenderOptions oo;
+    stream::ParseStreamTarget(a.osc_target, &oo, "--osc-to");
+    osc = std::make_unique<stream::OscSkeletonSender>(oo, rig.description());
+  }
 
   std::map<int, const TrackedFrame*> by_frame;
   for (const TrackedFrame& f : t.frames) by_frame[f.frame] = &f;
@@ -78,6 +87,7 @@ void Stream(const StreamArgs& a) {
                                           : rig.Frame(frame, timestamp_ns, it->second->fit);
       failed += f.status == stream::FrameStatus::kFailed;
       sender.Send(f);
+      if (osc) osc->Send(f);
       ++sent;
     }
   }
@@ -93,6 +103,13 @@ void Stream(const StreamArgs& a) {
                 (unsigned long long)s.frames, (unsigned long long)s.descriptions, (unsigned long long)s.bytes,
                 (unsigned long long)s.dropped, (unsigned long long)s.failed);
   std::cout << b << (s.last_error.empty() ? "" : "; last: " + s.last_error) << std::endl;
+  if (osc) {
+    const stream::OscSenderStats& o = osc->stats();
+    std::snprintf(b, sizeof b, "OSC: %llu frames in %llu bundles, %llu bytes to %s, %llu frames refused",
+                  (unsigned long long)o.frames, (unsigned long long)o.datagrams, (unsigned long long)o.bytes,
+                  osc->target().c_str(), (unsigned long long)o.failed);
+    std::cout << b << (o.last_error.empty() ? "" : "; last: " + o.last_error) << std::endl;
+  }
 }
 
 void AddStreamCommand(CLI::App& app) {
@@ -103,6 +120,8 @@ void AddStreamCommand(CLI::App& app) {
   cmd->add_option("--template", a->template_path, "Body template (default: the one 'hullcap track' used)");
   cmd->add_option("--tracking", a->tracking_dir, "Folder of the pose files (default <session>/tracking)");
   cmd->add_option("--stream-to", a->target, "HOST:PORT the client listens on")->capture_default_str();
+  cmd->add_option("--osc-to", a->osc_target,
+                  "Also send the poses as OSC bundles to HOST:PORT (e.g. 127.0.0.1:9000; docs/streaming.md, \"OSC\")");
   cmd->add_option("--fps", a->fps, "Frames per second to play at (default: the session's; 0 = as fast as possible)");
   cmd->add_flag("--loop", a->loop, "Play the take over and over until stopped (Ctrl-C)");
   cmd->add_option("--rest", a->rig.rest, "Rest pose of the streamed armature: tpose, apose or scan")->capture_default_str();

@@ -22,17 +22,17 @@ std::string SenderOptions::Check() const {
   return "";
 }
 
-void ParseStreamTarget(const std::string& text, SenderOptions* o) {
+void ParseStreamTarget(const std::string& text, SenderOptions* o, const std::string& option) {
   const auto colon = text.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
-    throw InputError("--stream-to '" + text + "' is not HOST:PORT (e.g. 127.0.0.1:" +
+    throw InputError(option + " '" + text + "' is not HOST:PORT (e.g. 127.0.0.1:" +
                      std::to_string(kDefaultStreamPort) + ").");
   std::string host = text.substr(0, colon);
   if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
   const std::string port = text.substr(colon + 1);
   if (port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 || std::stoi(port) < 1 ||
       std::stoi(port) > 65535)
-    throw InputError("--stream-to '" + text + "': the port '" + port + "' is not a number between 1 and 65535.");
+    throw InputError(option + " '" + text + "': the port '" + port + "' is not a number between 1 and 65535.");
   o->host = host;
   o->port = std::stoi(port);
 }

@@ -22,8 +22,8 @@ struct SenderOptions {
 };
 
 // "HOST:PORT" (an IPv6 address in brackets: "[::1]:14747") into options.host and options.port;
-// throws InputError with a sentence naming the text.
-void ParseStreamTarget(const std::string& text, SenderOptions* options);
+// throws InputError with a sentence naming the option and the text.
+void ParseStreamTarget(const std::string& text, SenderOptions* options, const std::string& option = "--stream-to");
 
 struct SenderStats {
   std::uint64_t frames = 0;        // frame datagrams handed to the network

@@ -2,10 +2,12 @@
 hullcap_add_test(skeleton_stream_format_test SOURCES skeleton_stream_format_test.cpp DEPS hullcap_stream)
 hullcap_add_test(skeleton_stream_sender_test SOURCES skeleton_stream_sender_test.cpp
   DEPS hullcap_stream hullcap_test_support)
+hullcap_add_test(osc_skeleton_sender_test SOURCES osc_skeleton_sender_test.cpp
+  DEPS hullcap_stream hullcap_test_support PkgConfig::LIBLO)
 # hullcap stream to a socket of the test, and to the Blender add-on in a headless Blender (skipped
 # when Blender is absent).
 hullcap_add_test(stream_cli_test SOURCES stream_cli_test.cpp ../studio_app/command_run.cpp
-  DEPS hullcap_stream hullcap_icp hullcap_skeleton hullcap_session hullcap_test_support TIMEOUT 180)
+  DEPS hullcap_stream hullcap_icp hullcap_skeleton hullcap_session hullcap_test_support PkgConfig::LIBLO TIMEOUT 180)
 target_compile_definitions(stream_cli_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>"
   HULLCAP_LIVE_LINK="${PROJECT_SOURCE_DIR}/python/blender/hullcap_live_link.py")
 add_dependencies(stream_cli_test hullcap)

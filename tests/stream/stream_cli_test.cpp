@@ -16,6 +16,7 @@
 #include "tests/stream/udp_receiver.h"
 
 #include <gtest/gtest.h>
+#include <lo/lo.h>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -141,6 +142,43 @@ TEST_F(StreamCliTest, PlaysEveryFrameOfTheSessionToTheSocket) {
           << d.joints[j].name << " at frame " << f;
     }
   }
+}
+
+int CountOsc(const char* path, const char*, lo_arg** argv, int, lo_message, void* user) {
+  auto* seen = static_cast<std::vector<std::pair<std::string, int>>*>(user);
+  seen->push_back({path, std::string(path) == "/hullcap/frame" ? argv[0]->i : -1});
+  return 0;
+}
+
+// --osc-to: the same frames as OSC bundles, one frame message each and the joints of every frame
+// that was not failed.
+TEST_F(StreamCliTest, SendsTheFramesAsOscBundlesToo) {
+  Receiver rx;
+  lo_server osc = lo_server_new_with_proto(nullptr, LO_UDP, nullptr);
+  ASSERT_NE(osc, nullptr);
+  std::vector<std::pair<std::string, int>> seen;
+  lo_server_add_method(osc, nullptr, nullptr, CountOsc, &seen);
+  const CommandRun r = Hullcap("stream " + dir_.string() + " --fps 0 --stream-to 127.0.0.1:" + std::to_string(rx.port()) +
+                               " --osc-to 127.0.0.1:" + std::to_string(lo_server_get_port(osc)));
+  while (lo_server_recv_noblock(osc, 200) > 0) {
+  }
+  lo_server_free(osc);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("OSC: 12 frames in 22 bundles"), std::string::npos) << r.output;  // 10 split in two
+  std::vector<int> frames;
+  int joints = 0;
+  for (const auto& [path, frame] : seen) {
+    if (path == "/hullcap/frame") frames.push_back(frame);
+    else joints += path.rfind("/hullcap/joint/", 0) == 0;
+  }
+  std::vector<int> want;  // every frame once, twice when its joints took two bundles
+  for (int f = 0; f < kFrames; ++f)
+    for (int k = 0; k < (f == kFailed || f == kUntracked ? 1 : 2); ++k) want.push_back(f);
+  EXPECT_EQ(frames, want);
+  EXPECT_EQ(joints, (kFrames - 2) * 21);  // the failed and the untracked frame carry none
+  const CommandRun bad = Hullcap("stream " + dir_.string() + " --osc-to nowhere");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("--osc-to 'nowhere' is not HOST:PORT"), std::string::npos) << bad.output;
 }
 
 TEST_F(StreamCliTest, BadOptionsAreRefusedNamingThem) {
