@@ -28,6 +28,9 @@ struct LiveOptions {
   // Start each frame's fit from the last frame's pose when that fit was ok; after a frame that was
   // not ok the next starts from the template alone.
   bool from_previous = true;
+  // Hand the camera images on to the per-frame callback (LiveFrame::images), for a window that shows
+  // them; off, they are released as soon as they are keyed.
+  bool keep_images = false;
   std::string Check() const;  // empty when valid, else a sentence naming the field
 };
 

@@ -109,7 +109,9 @@ void LivePipeline::KeyLoop() {
     } catch (const std::exception& e) {
       w->out.problem = std::string("keying failed: ") + e.what();
     }
-    w->frameset = Frameset{};  // the images are not needed past keying
+    if (options_.keep_images)
+      w->out.images = std::make_shared<const Frameset>(std::move(w->frameset));
+    w->frameset = Frameset{};  // the pipeline needs the images no further
     w->out.key_ms = MsSince(t0, LiveClock::now());
     queues_->keyed.Push(std::move(*w));
   }

@@ -34,6 +34,9 @@ struct LiveFrame {
   int frame = 0;                   // the frameset's frame number
   LiveClock::time_point captured;  // as given to Push()
   SilhouetteSet silhouettes;       // per rig camera
+  // The camera images keyed (LiveOptions::keep_images; otherwise null: they are released once keyed).
+  // Shared, not copied: a window keeps the newest frame's images without costing the pipeline.
+  std::shared_ptr<const Frameset> images;
   FrameCarveRecord hull;           // the hull (occupancy and surface; the mesh when the carver makes one)
   TrackedFrame pose;               // the fit; not ok = flagged
   bool flagged = false;

@@ -31,7 +31,7 @@ std::vector<Frameset> PreloadFramesets(const Session& session, int count) {
 }
 
 void PlayFramesets(const std::vector<Frameset>& frames, double fps, double duration, LivePipeline& pipeline,
-                   const std::function<void()>& tick) {
+                   const std::function<void()>& tick, const std::atomic<bool>* stop) {
   if (frames.empty()) throw InputError("live: no framesets to play.");
   if (!(fps > 0)) throw InputError("live: the playback frame rate must be positive.");
   const auto ticks = [](double seconds) {
@@ -42,6 +42,7 @@ void PlayFramesets(const std::vector<Frameset>& frames, double fps, double durat
     const auto due = start + ticks(double(k) / fps);
     if (due - start >= ticks(duration)) break;
     std::this_thread::sleep_until(due);
+    if (stop && stop->load()) break;
     pipeline.Push(frames[std::size_t(k % (long long)frames.size())], LiveClock::now());
     if (tick) tick();
   }

@@ -7,6 +7,7 @@
 #include "live/live_pipeline.h"
 #include "session/frameset.h"
 
+#include <atomic>
 #include <functional>
 #include <vector>
 
@@ -22,8 +23,9 @@ namespace hullcap::live {
 std::vector<Frameset> PreloadFramesets(const Session& session, int count);
 
 // Hands the framesets in a loop at `fps` for `duration` seconds, each at its due time on the grid
-// (captured = the moment it is handed in); tick() after every hand-in (progress lines).
+// (captured = the moment it is handed in); tick() after every hand-in (progress lines). Setting
+// `*stop` (a closed window) ends the playback early, at the next frame due.
 void PlayFramesets(const std::vector<Frameset>& frames, double fps, double duration, LivePipeline& pipeline,
-                   const std::function<void()>& tick = nullptr);
+                   const std::function<void()>& tick = nullptr, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace hullcap::live
