@@ -2,6 +2,7 @@ add_subdirectory(report)
 add_subdirectory(export)
 add_subdirectory(distributed)  # with or without MPI (HULLCAP_WITH_MPI)
 add_subdirectory(stream)
+add_subdirectory(live_window)
 
 # The hullcap executable: main.cpp plus one cmd_<name>.cpp per subcommand (each registers itself).
 file(GLOB HULLCAP_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
@@ -34,4 +35,4 @@ target_link_libraries(hullcap PRIVATE opencv_videoio opencv_imgproc opencv_imgco
 # Every module library; a command uses the ones it needs (simulate-calibration: hullcap_sim_boards).
 target_link_libraries(hullcap PRIVATE hullcap_session hullcap_calibration hullcap_sim hullcap_sim_boards hullcap_keying
   hullcap_capture hullcap_carve hullcap_skeleton hullcap_scan hullcap_icp hullcap_functional hullcap_export hullcap_avatar
-  hullcap_report hullcap_distributed hullcap_stream hullcap_live)
+  hullcap_report hullcap_distributed hullcap_stream hullcap_live hullcap_live_window)

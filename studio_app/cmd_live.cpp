@@ -1,7 +1,9 @@
 // hullcap live: framesets through key -> carve -> track in memory, pipelined across frames
 // (live/live_pipeline.h), with figures at the end (docs/live.md). The source is a session played
 // back at its frame rate (--play; its frames read into memory first) or a simulated take filmed by
-// the in-process Aravis fake cameras (--simulated); headless for now.
+// the in-process Aravis fake cameras (--simulated). The live window (studio_app/live_window/) shows
+// hull, skeleton, camera images and counters unless --no-window; it runs on this (the main) thread
+// while the source hands framesets in from its own.
 #include "studio_app/commands.h"
 
 #include "studio_app/app_data_dir.h"
@@ -24,6 +26,8 @@
 #include "sim/simulate.h"
 #include "studio_app/stream/skeleton_stream_rig.h"
 #include "studio_app/stream/skeleton_stream_sender.h"
+#include "studio_app/live_window/live_window.h"
+#include "studio_app/report/headless_display.h"
 
 #include <tbb/parallel_for.h>
 
@@ -31,6 +35,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <exception>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -64,6 +70,8 @@ struct LiveCommand {
   std::string stream_to;      // HOST:PORT; implies stream
   stream::StreamRigOptions stream_rig;
   bool no_window = false;
+  std::string screenshot;     // a PNG of the window after screenshot_after processed frames
+  int screenshot_after = 10;
   double progress = 2;
 };
 
@@ -129,7 +137,7 @@ std::string RenderTake(const LiveCommand& c, double fps, const std::string& dir)
 // the cameras' delivery thread. Its capture time is its arrival there (the fake cameras' transport
 // is in-process, so that is close to the trigger).
 void StreamThroughCameras(const std::string& take_dir, double fps, double duration, double progress_s,
-                          live::LivePipeline& pipeline) {
+                          live::LivePipeline& pipeline, const std::atomic<bool>* stop) {
   const capture::SessionPlayback play = capture::PlaySession(take_dir);
   capture::CameraArrayOptions ao;
   ao.cameras = capture::CameraSpecsFromRig(play.session->rig());
@@ -164,7 +172,7 @@ void StreamThroughCameras(const std::string& take_dir, double fps, double durati
   });
   Progress progress(pipeline, progress_s);
   const auto end = live::LiveClock::now() + Ticks(duration);
-  while (live::LiveClock::now() < end) {
+  while (live::LiveClock::now() < end && !(stop && stop->load())) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     progress.Tick();
   }
@@ -179,7 +187,7 @@ void StreamThroughCameras(const std::string& take_dir, double fps, double durati
 // recorder's live hook, go through the pipeline. The hook takes the newest frameset: one arriving
 // while it is still busy is skipped for the pipeline (never for the recording) and counted.
 void RecordThroughCameras(const std::string& take_dir, const std::string& record_dir, double fps, double duration,
-                          double progress_s, live::LivePipeline& pipeline) {
+                          double progress_s, live::LivePipeline& pipeline, const std::atomic<bool>* stop) {
   const capture::SessionPlayback play = capture::PlaySession(take_dir);
   capture::RecordOptions ro;
   ro.out_dir = record_dir;
@@ -190,6 +198,7 @@ void RecordThroughCameras(const std::string& take_dir, const std::string& record
   ro.simulation = play.studio;
   ro.seconds = duration;
   ro.frame_offset = play.first_frame;
+  ro.stop = stop;  // a closed window stops the recording cleanly
   Progress progress(pipeline, progress_s);
   ro.live_hook = [&](const capture::LiveFrameset& lf) {
     Frameset fs;
@@ -212,8 +221,22 @@ void RecordThroughCameras(const std::string& take_dir, const std::string& record
 }
 
 void Run(const LiveCommand& c) {
-  if (!c.no_window)
-    throw InputError("live: there is no live window yet; run headless with --no-window (figures with --stats).");
+  if (c.no_window && !c.screenshot.empty())
+    throw InputError("live: --screenshot takes a picture of the live window; drop --no-window.");
+  app::LiveWindowOptions wo;
+  wo.screenshot = c.screenshot;
+  wo.screenshot_after = c.screenshot_after;
+  if (const std::string err = wo.Check(); !err.empty()) throw InputError("live: " + err);
+  if (!c.no_window) {
+    // A screenshot for automation may be taken on a private Xvfb; an operator's window needs a desktop.
+    const char* display = std::getenv("DISPLAY");
+    if (!display || !*display) {
+      if (c.screenshot.empty())
+        throw InputError("live: no X display is set (DISPLAY) for the live window; run it on the studio's desktop, "
+                         "or headless with --no-window.");
+      report::EnsureDisplay();
+    }
+  }
   if (c.play.empty() == !c.simulated) throw InputError("live: give one source: --play SESSION or --simulated.");
   if (!c.record.empty() && !c.simulated)
     throw InputError("live: --record records the cameras' take; with --play the take is recorded already (use --simulated).");
@@ -255,6 +278,7 @@ void Run(const LiveCommand& c) {
   lo.max_in_flight = c.in_flight;
   lo.when_full = c.wait ? live::WhenFull::kWait : live::WhenFull::kDrop;
   lo.from_previous = !c.from_template;
+  lo.keep_images = !c.no_window;  // the window's camera grid
   if (const std::string err = lo.Check(); !err.empty()) throw InputError("live: " + err);
 
   std::cout << "live: building the keyer models from " << plates->dir() << "/clean_plate ..." << std::endl;
@@ -291,7 +315,7 @@ void Run(const LiveCommand& c) {
   // Every pose as it is ready, to Blender's live link or any client (the track thread calls it).
   std::unique_ptr<stream::SkeletonStreamRig> stream_rig;
   std::unique_ptr<stream::SkeletonStreamSender> sender;
-  live::LiveFrameCallback on_frame;
+  live::LiveFrameCallback send;
   if (c.stream || !c.stream_to.empty()) {
     stream::SenderOptions so;
     if (!c.stream_to.empty()) stream::ParseStreamTarget(c.stream_to, &so);
@@ -300,21 +324,73 @@ void Run(const LiveCommand& c) {
     sender = std::make_unique<stream::SkeletonStreamSender>(so, stream_rig->description());
     std::cout << "live: streaming the skeleton to " << sender->target() << " (" << stream_rig->description().joints.size()
               << " joints)" << std::endl;
-    on_frame = [&stream_rig, &sender](const live::LiveFrame& f) {
+    send = [&stream_rig, &sender](const live::LiveFrame& f) {
       // The capture time on this machine's monotonic clock, as the pipeline measured it.
       const std::int64_t ns =
           std::chrono::duration_cast<std::chrono::nanoseconds>(f.captured.time_since_epoch()).count();
       sender->Send(stream_rig->Frame(f.frame, ns, f.pose.fit));
     };
   }
+  // The window takes the newest frame from the track thread (cheap copies, shared images; it never
+  // waits for the window) and draws it on the main thread.
+  std::unique_ptr<app::LiveWindow> window;
+  if (!c.no_window) window = std::make_unique<app::LiveWindow>(played->rig().capture_volume, wo);
+  const KinematicModel& kinematics = track->model().kinematics();
+  const live::LiveFrameCallback on_frame = [&send, &window, &kinematics](const live::LiveFrame& f) {
+    if (send) send(f);
+    if (window) window->Offer(app::MakeLiveViewFrame(f, kinematics));
+  };
   live::LivePipeline pipeline(key, carve, track, lo, on_frame);
-  if (c.simulated && !c.record.empty()) {
-    RecordThroughCameras(session_dir, c.record, fps, c.duration, c.progress, pipeline);
-  } else if (c.simulated) {
-    StreamThroughCameras(session_dir, fps, c.duration, c.progress, pipeline);
+  const auto run_source = [&](const std::atomic<bool>* stop) {
+    if (c.simulated && !c.record.empty()) {
+      RecordThroughCameras(session_dir, c.record, fps, c.duration, c.progress, pipeline, stop);
+    } else if (c.simulated) {
+      StreamThroughCameras(session_dir, fps, c.duration, c.progress, pipeline, stop);
+    } else {
+      Progress progress(pipeline, c.progress);
+      live::PlayFramesets(frames, fps, c.duration, pipeline, [&progress] { progress.Tick(); }, stop);
+    }
+  };
+  if (!window) {
+    run_source(nullptr);
   } else {
-    Progress progress(pipeline, c.progress);
-    live::PlayFramesets(frames, fps, c.duration, pipeline, [&progress] { progress.Tick(); });
+    // The source on its own thread, the window's event loop here; either ending stops the other.
+    std::atomic<bool> stop{false}, source_done{false};
+    std::exception_ptr source_error;
+    std::thread source([&] {
+      try {
+        run_source(&stop);
+      } catch (...) {
+        source_error = std::current_exception();
+      }
+      source_done = true;
+    });
+    struct JoinSource {
+      std::atomic<bool>& stop;
+      std::thread& source;
+      ~JoinSource() {
+        stop = true;
+        if (source.joinable()) source.join();
+      }
+    } join{stop, source};
+    // The window stays until the frames in flight when the source ended are drawn too.
+    const auto finished = [&pipeline, &source_done] {
+      if (!source_done) return false;
+      const live::LiveResult r = pipeline.Snapshot();
+      return r.frames_in == r.frames_processed + r.frames_dropped;
+    };
+    const app::LiveWindow::End end = window->Run([&pipeline] { return pipeline.Snapshot(); }, finished);
+    if (end == app::LiveWindow::End::kClosed) std::cout << "live: the window was closed; stopping the run." << std::endl;
+    stop = true;
+    source.join();
+    if (source_error) std::rethrow_exception(source_error);
+    std::cout << window->Summary() << std::endl;
+    if (!window->screenshot_written().empty())
+      std::cout << "wrote " << window->screenshot_written() << " (and " << window->screenshot_written() << ".json)"
+                << std::endl;
+    else if (!c.screenshot.empty())
+      std::cout << "live: no screenshot: fewer than " << c.screenshot_after << " frames were processed before the run ended"
+                << std::endl;
   }
   const live::LiveResult r = pipeline.Finish();
   std::cout << r.Summary() << std::endl;
@@ -334,8 +410,8 @@ void Run(const LiveCommand& c) {
 void AddLiveCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "live",
-      "Run framesets through key, carve and track in memory, pipelined, and report throughput and latency "
-      "(headless for now: --no-window; a live window comes later)");
+      "Run framesets through key, carve and track in memory, pipelined, showing hull, skeleton, camera images and "
+      "counters in a live window (or headless: --no-window), and report throughput and latency");
   auto c = std::make_shared<LiveCommand>();
   cmd->add_option("--play", c->play,
                   "Session folder to play as if live: its frames are read into memory first (PNG decoding is not "
@@ -373,7 +449,12 @@ void AddLiveCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--stream-rest", c->stream_rig.rest, "Rest pose of the streamed armature: tpose, apose or scan")
       ->capture_default_str();
-  cmd->add_flag("--no-window", c->no_window, "Run headless (required for now: the live window comes later)");
+  cmd->add_flag("--no-window", c->no_window, "Run headless: no live window (no X display needed)");
+  cmd->add_option("--screenshot", c->screenshot,
+                  "Write a PNG of the live window (and FILE.json describing it) once --screenshot-after frames "
+                  "were processed, then keep running; without a DISPLAY a private Xvfb is started");
+  cmd->add_option("--screenshot-after", c->screenshot_after, "Processed frames before the --screenshot is taken")
+      ->capture_default_str();
   cmd->add_option("--progress", c->progress, "Seconds between progress lines (0 = none)")->capture_default_str();
   cmd->callback([c] { Run(*c); });
 }

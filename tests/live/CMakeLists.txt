@@ -12,3 +12,13 @@ hullcap_add_test(live_command_test SOURCES live_command_test.cpp ../studio_app/c
   RESOURCE_LOCK camera_streaming)
 target_compile_definitions(live_command_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
 add_dependencies(live_command_test hullcap)
+hullcap_add_test(latest_slot_test SOURCES latest_slot_test.cpp DEPS hullcap_live LABELS live)
+hullcap_add_test(camera_mosaic_test SOURCES camera_mosaic_test.cpp DEPS hullcap_live_window LABELS live)
+# The live window under a private Xvfb (the command starts it when DISPLAY is unset; the closing
+# test starts one itself and closes the window through Xlib, as a window manager would).
+find_package(X11 REQUIRED)
+hullcap_add_test(live_window_test SOURCES live_window_test.cpp window_closer.cpp ../studio_app/command_run.cpp
+  DEPS hullcap_live_take hullcap_report nlohmann_json::nlohmann_json opencv_imgcodecs Eigen3::Eigen X11::X11
+  LABELS live TIMEOUT 300)
+target_compile_definitions(live_window_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
+add_dependencies(live_window_test hullcap)

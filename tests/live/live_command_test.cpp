@@ -49,10 +49,6 @@ TEST(LiveCommandTest, PlaysASessionAndWritesTheFigures) {
   EXPECT_DOUBLE_EQ(j.at("voxel_size").get<double>(), 0.01);
   EXPECT_GT(j.at("duration_s").get<double>(), 1.5);
 
-  // No window exists yet: the command says so instead of pretending.
-  const testing::CommandRun windowed = Hullcap("live" + common + " --duration 1");
-  EXPECT_NE(windowed.code, 0);
-  EXPECT_NE(windowed.output.find("--no-window"), std::string::npos) << windowed.output;
   const testing::CommandRun no_source = Hullcap("live --template " + take.template_path + " --no-window");
   EXPECT_NE(no_source.code, 0);
   EXPECT_NE(no_source.output.find("--play"), std::string::npos) << no_source.output;

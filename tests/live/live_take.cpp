@@ -19,19 +19,37 @@ Rig LiveTakeRig() {
   return MakeRingRig(ro);
 }
 
-LiveTake MakeLiveTake(const std::filesystem::path& dir, int frame_count) {
-  std::filesystem::create_directories(dir);
-  LiveTake take;
-  take.frame_count = frame_count;
-  const sim::Performer performer{sim::PerformerOptions{}};
+namespace {
+
+// The true template of a performer: its skeleton in the scan pose with the hull of that pose.
+void SaveTrueTemplate(const sim::PerformerOptions& options, const std::string& path) {
+  const sim::Performer performer{options};
   const sim::SimPose scan = sim::MotionPose(sim::Motion::kScanPose, performer, 0);
   OccupancyGrid occ;
   occ.grid = VoxelGrid::Over(CaptureVolume{}, 0.01);
   occ.occupied = sim::TrueOccupancy(performer.PosedMesh(scan), occ.grid);
   const SurfaceCloud surface = ExtractSurface(occ);
+  SaveTemplate(bench::GroundTruthTemplate(performer, scan, surface.points, surface.normals, "true scan"), path);
+}
+
+}  // namespace
+
+std::string MakeOtherBodyTemplate(const std::filesystem::path& path) {
+  sim::PerformerOptions o;
+  o.height = 2.0;
+  o.build = 1.0;
+  o.seed = 7;
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  SaveTrueTemplate(o, path.string());
+  return path.string();
+}
+
+LiveTake MakeLiveTake(const std::filesystem::path& dir, int frame_count) {
+  std::filesystem::create_directories(dir);
+  LiveTake take;
+  take.frame_count = frame_count;
   take.template_path = (dir / "template.json").string();
-  SaveTemplate(bench::GroundTruthTemplate(performer, scan, surface.points, surface.normals, "true scan"),
-               take.template_path);
+  SaveTrueTemplate(sim::PerformerOptions{}, take.template_path);
 
   sim::SimulateOptions so;
   so.out_dir = (dir / "take").string();

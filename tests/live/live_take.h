@@ -18,5 +18,8 @@ struct LiveTake {
 // The take's rig: 8 cameras 320x240 on two rings.
 Rig LiveTakeRig();
 LiveTake MakeLiveTake(const std::filesystem::path& dir, int frame_count = 3);
+// The template of another body than the take's (taller and heavier), written to `path`: fitted to
+// the take it gives flagged frames.
+std::string MakeOtherBodyTemplate(const std::filesystem::path& path);
 
 }  // namespace hullcap::testing
