@@ -24,6 +24,7 @@
 #include "rigs/ring_rig.h"
 #include "session/session.h"
 #include "sim/simulate.h"
+#include "studio_app/stream/osc_skeleton_sender.h"
 #include "studio_app/stream/skeleton_stream_rig.h"
 #include "studio_app/stream/skeleton_stream_sender.h"
 #include "studio_app/live_window/live_window.h"
@@ -68,6 +69,7 @@ struct LiveCommand {
   std::string record;         // --simulated: also record the raw take here, as `hullcap record` does
   bool stream = false;        // send every pose as a skeleton stream (docs/streaming.md)
   std::string stream_to;      // HOST:PORT; implies stream
+  std::string osc_to;         // HOST:PORT: every pose as OSC bundles too
   stream::StreamRigOptions stream_rig;
   bool no_window = false;
   std::string screenshot;     // a PNG of the window after screenshot_after processed frames
@@ -315,20 +317,31 @@ void Run(const LiveCommand& c) {
   // Every pose as it is ready, to Blender's live link or any client (the track thread calls it).
   std::unique_ptr<stream::SkeletonStreamRig> stream_rig;
   std::unique_ptr<stream::SkeletonStreamSender> sender;
+  std::unique_ptr<stream::OscSkeletonSender> osc;
   live::LiveFrameCallback send;
-  if (c.stream || !c.stream_to.empty()) {
-    stream::SenderOptions so;
-    if (!c.stream_to.empty()) stream::ParseStreamTarget(c.stream_to, &so);
+  if (c.stream || !c.stream_to.empty() || !c.osc_to.empty()) {
     if (const std::string e = c.stream_rig.Check(); !e.empty()) throw InputError("live: " + e);
     stream_rig = std::make_unique<stream::SkeletonStreamRig>(track->model().kinematics(), fps, c.stream_rig);
-    sender = std::make_unique<stream::SkeletonStreamSender>(so, stream_rig->description());
-    std::cout << "live: streaming the skeleton to " << sender->target() << " (" << stream_rig->description().joints.size()
-              << " joints)" << std::endl;
-    send = [&stream_rig, &sender](const live::LiveFrame& f) {
+    if (c.stream || !c.stream_to.empty()) {
+      stream::SenderOptions so;
+      if (!c.stream_to.empty()) stream::ParseStreamTarget(c.stream_to, &so);
+      sender = std::make_unique<stream::SkeletonStreamSender>(so, stream_rig->description());
+      std::cout << "live: streaming the skeleton to " << sender->target() << " ("
+                << stream_rig->description().joints.size() << " joints)" << std::endl;
+    }
+    if (!c.osc_to.empty()) {
+      stream::SenderOptions oo;
+      stream::ParseStreamTarget(c.osc_to, &oo, "--osc-to");
+      osc = std::make_unique<stream::OscSkeletonSender>(oo, stream_rig->description());
+      std::cout << "live: sending the skeleton as OSC to " << osc->target() << std::endl;
+    }
+    send = [&stream_rig, &sender, &osc](const live::LiveFrame& f) {
       // The capture time on this machine's monotonic clock, as the pipeline measured it.
       const std::int64_t ns =
           std::chrono::duration_cast<std::chrono::nanoseconds>(f.captured.time_since_epoch()).count();
-      sender->Send(stream_rig->Frame(f.frame, ns, f.pose.fit));
+      const stream::SkeletonFrame frame = stream_rig->Frame(f.frame, ns, f.pose.fit);
+      if (sender) sender->Send(frame);
+      if (osc) osc->Send(frame);
     };
   }
   // The window takes the newest frame from the track thread (cheap copies, shared images; it never
@@ -400,6 +413,11 @@ void Run(const LiveCommand& c) {
               << " (" << s.dropped << " dropped, " << s.failed << " refused"
               << (s.last_error.empty() ? std::string() : ": " + s.last_error) << ")" << std::endl;
   }
+  if (osc) {
+    const stream::OscSenderStats& o = osc->stats();
+    std::cout << "OSC: " << o.frames << " frames in " << o.datagrams << " bundles to " << osc->target() << " (" << o.failed
+              << " refused" << (o.last_error.empty() ? std::string() : ": " + o.last_error) << ")" << std::endl;
+  }
   if (*warnings > 10) std::cout << "keyer warnings: " << *warnings << std::endl;
   if (!c.stats.empty()) {
     WriteFileAtomically(c.stats, r.ToJson());
@@ -445,6 +463,8 @@ void AddLiveCommand(CLI::App& app) {
                   "--simulated: also record the raw take into this (new) recording folder, as 'hullcap record' does");
   cmd->add_flag("--stream", c->stream, "Send every pose as a skeleton stream to 127.0.0.1:14747 (docs/streaming.md)");
   cmd->add_option("--stream-to", c->stream_to, "Send the skeleton stream to HOST:PORT (implies --stream)");
+  cmd->add_option("--osc-to", c->osc_to,
+                  "Also send every pose as OSC bundles to HOST:PORT (e.g. 127.0.0.1:9000; docs/streaming.md, \"OSC\")");
   cmd->add_option("--stream-names", c->stream_rig.names, "Streamed joint names: hullcap, mixamo, humanik or unreal")
       ->capture_default_str();
   cmd->add_option("--stream-rest", c->stream_rig.rest, "Rest pose of the streamed armature: tpose, apose or scan")

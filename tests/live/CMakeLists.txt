@@ -8,7 +8,7 @@ hullcap_add_test(live_pipeline_test SOURCES live_pipeline_test.cpp
   DEPS hullcap_live hullcap_live_take LABELS live TIMEOUT 300)
 # --simulated streams through fake cameras: not at the same time as the other streaming tests.
 hullcap_add_test(live_command_test SOURCES live_command_test.cpp ../studio_app/command_run.cpp
-  DEPS hullcap_live_take hullcap_rigs hullcap_stream nlohmann_json::nlohmann_json LABELS live TIMEOUT 300
+  DEPS hullcap_live_take hullcap_rigs hullcap_stream nlohmann_json::nlohmann_json PkgConfig::LIBLO LABELS live TIMEOUT 300
   RESOURCE_LOCK camera_streaming)
 target_compile_definitions(live_command_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
 add_dependencies(live_command_test hullcap)

@@ -6,6 +6,8 @@
 #include "studio_app/stream/skeleton_stream_format.h"
 #include "tests/stream/udp_receiver.h"
 
+#include <lo/lo.h>
+
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -57,19 +59,35 @@ TEST(LiveCommandTest, PlaysASessionAndWritesTheFigures) {
 }
 
 // --stream-to: every processed frame's pose goes out as a skeleton stream (docs/streaming.md) while
-// the take plays; a socket here receives the description and one frame per processed frameset.
+// the take plays; a socket here receives the description and one frame per processed frameset; and
+// --osc-to sends the same frames as OSC bundles to a liblo server here.
 TEST(LiveCommandTest, StreamsEveryPoseAsItIsReady) {
   const fs::path dir = fs::temp_directory_path() / ("hullcap_live_stream_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const testing::LiveTake take = testing::MakeLiveTake(dir, 2);
   testing::UdpReceiver rx;
   const int port = rx.port();
+  lo_server osc = lo_server_new_with_proto(nullptr, LO_UDP, nullptr);
+  ASSERT_NE(osc, nullptr);
+  std::vector<std::pair<std::string, int>> osc_seen;
+  lo_server_add_method(
+      osc, nullptr, nullptr,
+      [](const char* path, const char*, lo_arg** argv, int, lo_message, void* user) {
+        static_cast<std::vector<std::pair<std::string, int>>*>(user)->push_back(
+            {path, std::string(path) == "/hullcap/frame" ? argv[0]->i : -1});
+        return 0;
+      },
+      &osc_seen);
 
   const std::string stats = (dir / "stats.json").string();
   const testing::CommandRun run =
       Hullcap("live --play " + take.session_dir + " --template " + take.template_path +
               " --duration 1 --fps 10 --wait --no-window --progress 0 --stats " + stats +
-              " --stream-to 127.0.0.1:" + std::to_string(port));
+              " --stream-to 127.0.0.1:" + std::to_string(port) + " --osc-to 127.0.0.1:" +
+              std::to_string(lo_server_get_port(osc)));
+  while (lo_server_recv_noblock(osc, 200) > 0) {
+  }
+  lo_server_free(osc);
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_NE(run.output.find("streamed"), std::string::npos) << run.output;
   const nlohmann::json j = nlohmann::json::parse(testing::Slurp(stats));
@@ -98,6 +116,19 @@ TEST(LiveCommandTest, StreamsEveryPoseAsItIsReady) {
   EXPECT_EQ(joints, 21u);  // the export rig: 17 tracked joints, clavicles and toes
   EXPECT_EQ(frames, j.at("frames_processed").get<int>());
   EXPECT_GT(ok, 0);
+  // The same frames as OSC: a frame's joints may span two bundles, each led by its frame message.
+  int osc_frames = 0, osc_joints = 0, last = -1;
+  for (const auto& [path, frame] : osc_seen) {
+    if (path == "/hullcap/frame") {
+      osc_frames += frame != last;
+      last = frame;
+    } else {
+      osc_joints += path.rfind("/hullcap/joint/", 0) == 0;
+    }
+  }
+  EXPECT_EQ(osc_frames, frames) << run.output;
+  EXPECT_GE(osc_joints, ok * 21);
+  EXPECT_NE(run.output.find("OSC: " + std::to_string(frames) + " frames"), std::string::npos) << run.output;
   if (!std::getenv("HULLCAP_KEEP_TEST_FILES")) fs::remove_all(dir);
 }
 
