@@ -26,6 +26,18 @@ struct FrameSearch {
   FrameFit best;                            // the answer so far
   std::vector<Eigen::Isometry3d> best_est;  // its joint placements before DOF shifting
   int best_i = -1;                          // its hypothesis in distinct
+  // Tracking's first try, solved before the full search (SolveStartPoseFirst): when the full search
+  // chooses the same root hypothesis (SameHypothesis), its root fit and hierarchy are taken from
+  // here, not solved again.
+  struct Solved {
+    bool valid = false;
+    Hypothesis ranked;                         // the ranked placement it was solved from
+    Hypothesis root;                           // the placement kept by its root fit
+    std::vector<Eigen::Isometry3d> est;        // joint placements from the hierarchy, unrefined
+    std::vector<SegmentFitSummary> summaries;
+    int hierarchies = 0;                       // hierarchies it took (1, or 2 when the root refits parted)
+    bool reused = false;
+  } presolved;
 };
 
 // A hull with too few points cannot be fitted: failed at once, with the start's (or neutral) pose.
@@ -55,13 +67,6 @@ void BuildFrameData(const std::vector<Eigen::Vector3f>& points, const std::vecto
   data->tree = PointTree(data->points);
 }
 
-// Every root start gets a short root ICP both ways (RootRanker::Rank), in start order.
-std::vector<Hypothesis> RankRootStarts(const RootRanker& ranker, const std::vector<Hypothesis>& starts) {
-  std::vector<Hypothesis> fitted;
-  for (const Hypothesis& s : starts) ranker.Rank(s, &fitted);
-  return fitted;
-}
-
 // One hypothesis solved: the full root fit goes on from where the ranking left the root, twice:
 // with root's wide first gate (a start still far off, a deep squat) and with the narrow
 // root_refit_start_distance (a pelvis merged with the thighs and belly in a crouch slides off under
@@ -72,26 +77,38 @@ std::vector<Eigen::Isometry3d> SolveHypothesis(const FrameContext& ctx, const Ro
                                                FrameSearch* search, FrameFit* out) {
   const FrameFitOptions& o = ctx.options;
   std::vector<Hypothesis>& distinct = search->distinct;
-  IcpSchedule root_refit = o.root;
-  root_refit.start_distance =
-      std::max(root_refit.end_distance, std::min(root_refit.start_distance, o.root_refit_start_distance));
-  const Hypothesis ranked = distinct[i];
-  distinct[i] = ranker.FitRoot(ranked, o.root);
   std::vector<SegmentFitSummary> summaries;
-  std::vector<Eigen::Isometry3d> est = SolveHierarchy(ctx, distinct[i], &summaries);
-  ++search->solved;
-  if (root_refit.start_distance < o.root.start_distance) {
-    const Hypothesis narrow = ranker.FitRoot(ranked, root_refit);
-    if (!SameHypothesis(narrow.world_from_root, distinct[i].world_from_root, o.root_search)) {
-      std::vector<SegmentFitSummary> narrow_summaries;
-      std::vector<Eigen::Isometry3d> narrow_est = SolveHierarchy(ctx, narrow, &narrow_summaries);
-      ++search->solved;
-      FrameFit a = Finish(ctx, distinct[i], est, summaries, true);
-      FrameFit b = Finish(ctx, narrow, narrow_est, narrow_summaries, true);
-      if (Score(b) > Score(a)) {
-        distinct[i] = narrow;
-        est = std::move(narrow_est);
-        summaries = std::move(narrow_summaries);
+  std::vector<Eigen::Isometry3d> est;
+  FrameSearch::Solved& pre = search->presolved;
+  // The first try's solve stands for a ranked placement that is the same hypothesis (a turned start
+  // that converged onto the start pose's root may have ranked a little higher and replaced it).
+  if (pre.valid && !pre.reused && SameHypothesis(pre.ranked.world_from_root, distinct[i].world_from_root, o.root_search)) {
+    distinct[i] = pre.root;
+    est = pre.est;
+    summaries = pre.summaries;
+    search->solved += pre.hierarchies;
+    pre.reused = true;
+  } else {
+    IcpSchedule root_refit = o.root;
+    root_refit.start_distance =
+        std::max(root_refit.end_distance, std::min(root_refit.start_distance, o.root_refit_start_distance));
+    const Hypothesis ranked = distinct[i];
+    distinct[i] = ranker.FitRoot(ranked, o.root);
+    est = SolveHierarchy(ctx, distinct[i], &summaries);
+    ++search->solved;
+    if (root_refit.start_distance < o.root.start_distance) {
+      const Hypothesis narrow = ranker.FitRoot(ranked, root_refit);
+      if (!SameHypothesis(narrow.world_from_root, distinct[i].world_from_root, o.root_search)) {
+        std::vector<SegmentFitSummary> narrow_summaries;
+        std::vector<Eigen::Isometry3d> narrow_est = SolveHierarchy(ctx, narrow, &narrow_summaries);
+        ++search->solved;
+        FrameFit a = Finish(ctx, distinct[i], est, summaries, true);
+        FrameFit b = Finish(ctx, narrow, narrow_est, narrow_summaries, true);
+        if (Score(b) > Score(a)) {
+          distinct[i] = narrow;
+          est = std::move(narrow_est);
+          summaries = std::move(narrow_summaries);
+        }
       }
     }
   }
@@ -138,19 +155,39 @@ void SolveChosen(const FrameContext& ctx, const RootRanker& ranker, const std::v
   }
 }
 
-// Tracking's first try: the start pose's root ranked both ways and the better solved and refined,
-// as SolveChosen does with a lone hypothesis. Returns whether that fit is confident (then it is the
-// answer, in search->best).
+// Tracking's first try: the start pose's root ranked both ways and the better one solved as the
+// full search solves its first hypothesis (unrefined, then Confident decides; refined when kept).
+// Returns whether it is the answer (then in search->best); if not, search->presolved holds the
+// solve and *ranked_start the start's ranked fits, for the full search to reuse.
 bool SolveStartPoseFirst(const FrameContext& ctx, const RootRanker& ranker, const Hypothesis& start,
-                         FrameSearch* search) {
-  std::vector<Hypothesis> fitted;
-  ranker.Rank(start, &fitted);
-  search->distinct = DistinctHypotheses(fitted, true, ctx.options.root_search);
+                         FrameSearch* search, std::vector<Hypothesis>* ranked_start) {
+  const FrameFitOptions& o = ctx.options;
+  const KinematicModel& km = ctx.model.kinematics();
+  ranker.Rank(start, ranked_start);
+  search->distinct = DistinctHypotheses(*ranked_start, true, o.root_search);
   search->used.assign(search->distinct.size(), false);
   search->used[0] = true;
-  SolveChosen(ctx, ranker, {0}, search);
-  SetStatus(ctx.options, ctx.model.kinematics(), &search->best);
-  return Confident(ctx.options, ctx.model.kinematics(), search->best);
+  const Hypothesis ranked = search->distinct[0];
+  FrameFit f;
+  std::vector<Eigen::Isometry3d> est = SolveHypothesis(ctx, ranker, 0, false, search, &f);
+  if (!Confident(o, km, f)) {
+    FrameSearch::Solved& pre = search->presolved;
+    pre.valid = true;
+    pre.ranked = ranked;
+    pre.root = search->distinct[0];
+    pre.est = std::move(est);
+    pre.summaries = f.segments;  // as SolveChosen passes a compared fit's on to its refinement
+    pre.hierarchies = search->solved;
+    return false;
+  }
+  const std::vector<SegmentFitSummary> summaries = f.segments;
+  const RefineResult rr = RefineArticulated(ctx.model, ctx.data, o.refine, &est);
+  search->best = Finish(ctx, search->distinct[0], est, summaries, true);
+  search->best.refine = rr;
+  search->best_est = std::move(est);
+  search->best_i = 0;
+  SetStatus(o, km, &search->best);
+  return true;
 }
 
 // Whether the trunk (root and the segments above it) matched: then what failed is a limb.
@@ -349,20 +386,25 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
   const std::vector<Hypothesis> starts = RootStarts(ctx, points);
 
   // Tracking: the start pose's root alone, kept when it fits confidently (most frames of a take).
+  FrameSearch search;
+  std::vector<Hypothesis> ranked_start;
   if (start && options.start_pose_first) {
     FrameSearch quick;
-    if (SolveStartPoseFirst(ctx, ranker, starts.front(), &quick)) {
+    if (SolveStartPoseFirst(ctx, ranker, starts.front(), &quick, &ranked_start)) {
       FrameFit& fit = quick.best;
       fit.root_candidates = 1;
       fit.hypotheses = quick.solved;
       fit.seconds = seconds();
       return std::move(fit);
     }
+    search.presolved = std::move(quick.presolved);
   }
 
-  // The root starts, ranked; the distinct placements best first.
-  FrameSearch search;
-  search.distinct = DistinctHypotheses(RankRootStarts(ranker, starts), start != nullptr, options.root_search);
+  // The root starts, ranked (the start's ranking kept from its first try); the distinct
+  // placements best first.
+  std::vector<Hypothesis> fitted = ranked_start;
+  for (std::size_t k = ranked_start.empty() ? 0 : 1; k < starts.size(); ++k) ranker.Rank(starts[k], &fitted);
+  search.distinct = DistinctHypotheses(fitted, start != nullptr, options.root_search);
 
   // The hypotheses carried on, solved; the best refined; its status.
   const std::vector<int> chosen = ChooseHypotheses(search.distinct, options, &search.used);
@@ -382,7 +424,7 @@ FrameFit FitFrame(const IcpModel& model, const std::vector<Eigen::Vector3f>& poi
 
   FrameFit& best = search.best;
   best.root_candidates = int(starts.size()) + extra_starts;
-  best.hypotheses = search.solved;
+  best.hypotheses = search.solved + (search.presolved.valid && !search.presolved.reused ? search.presolved.hierarchies : 0);
   best.seconds = seconds();
   return std::move(best);
 }

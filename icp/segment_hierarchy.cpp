@@ -65,9 +65,8 @@ bool FarFromAll(const Eigen::Matrix3d& R, const std::vector<Eigen::Matrix3d>& tr
 namespace {
 
 // Fits one segment about its joint centre from several starts; returns the chosen world placement.
-// Starts: the start pose's rotation (if given), the neutral one (with start_pose_first, only when
-// the start pose's fitted poorly), and the best few of a coarse grid scored by QuickScore; more of
-// the grid when the best fit is still poor.
+// Starts: the start pose's rotation (if given), the neutral one, and the best few of a coarse grid
+// scored by QuickScore; more of the grid when the best fit is still poor.
 Eigen::Isometry3d FitChild(const FrameContext& ctx, int j, const Eigen::Isometry3d& parent_world,
                            const std::vector<std::uint8_t>& claimed, SegmentFitSummary* summary) {
   const KinematicModel& km = ctx.model.kinematics();
@@ -119,11 +118,7 @@ Eigen::Isometry3d FitChild(const FrameContext& ctx, int j, const Eigen::Isometry
       best_w = r.delta * w0;
     }
   };
-  // Tracking: the neutral rotation only when the start pose's did not fit well.
-  for (std::size_t k = 0; k < starts.size(); ++k) {
-    if (k > 0 && ctx.start && o.start_pose_first && best.inlier_ratio >= o.coarse_accept_ratio) break;
-    attempt(starts[k]);
-  }
+  for (const Eigen::Matrix3d& R : starts) attempt(R);
   // The coarse grid only when the plain start did not fit well (most segments of most frames do).
   if (best.inlier_ratio < o.coarse_accept_ratio) {
     std::vector<Eigen::Matrix3d> coarse;

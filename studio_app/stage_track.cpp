@@ -23,8 +23,8 @@ class TrackStageCommand final : public StageCommand {
       o.Flag("--from-previous", t.from_previous,
              "Start each frame from the previous frame's pose (frames then run one after another)");
       o.Flag("--full-search", full_search_,
-             "With --from-previous, still rank every root start and try every segment start on every frame "
-             "(slower; by default the previous pose is tried first and the rest only when it does not fit)");
+             "With --from-previous, still rank every root start on every frame "
+             "(slower; by default the previous pose's root is tried first and the others only when it does not fit)");
     }
     o.Option("--refine", t.fit.refine.iterations,
              "Iterations of the articulated refinement after the hierarchy (0 = the paper's hierarchy alone)");

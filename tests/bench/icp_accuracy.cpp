@@ -375,7 +375,7 @@ int main(int argc, char** argv) {
       }
       if (track && (!skip_gt || !built))
         runs.push_back(TrackSequential("tracking mode (from previous), GT template", gt_model, f, o, truth));
-      if (track && skip_gt && built)
+      if (track && built)
         runs.push_back(TrackSequential("tracking mode (from previous), builder template", *built, f, o, truth));
       if (built) runs.push_back(TrackAll("hierarchical ICP, builder template", *built, f, o, truth));
       if (oracle && (!skip_gt || !built))

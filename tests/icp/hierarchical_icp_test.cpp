@@ -89,7 +89,7 @@ TEST_F(HierarchicalIcpTest, StartPoseGivesTheSameAnswer) {
 // Tracking: from a nearby previous pose the start pose's root alone is ranked and solved (one root
 // candidate, one hierarchy) on most frames and gives the pose the full search gives; from a start turned round (a
 // previous pose that is wrong) the fit is not confident, so every root start is ranked and the
-// frame still comes out right.
+// frame still comes out right, exactly as the full search would have it.
 TEST_F(HierarchicalIcpTest, TrackingTriesTheStartPoseFirst) {
   const KinematicModel& m = body_->model;
   std::mt19937 rng(99);
@@ -112,13 +112,14 @@ TEST_F(HierarchicalIcpTest, TrackingTriesTheStartPoseFirst) {
       EXPECT_EQ(quick.hypotheses, 1) << quick.Summary();
       EXPECT_TRUE(quick.from_start_pose);
     }
-    // As near the truth as the full search, segment by segment.
+    // As near the truth as the full search, segment by segment, wherever the full search found the
+    // segment (within 5 degrees; these random poses bend some hands where neither finds them).
     const auto wt = ForwardKinematics(m, truth);
     auto off = [&](const FrameFit& f, int i) {
       return std::acos(std::min(1.0, BoneDirectionWorld(f.world_from_joint, i).dot(BoneDirectionWorld(wt, i)))) * kRadToDeg;
     };
     for (int i = 0; i < m.JointCount(); ++i) {
-      EXPECT_LT(off(quick, i), off(all, i) + 0.5) << "pose " << t << " " << m.name(i);
+      if (off(all, i) < 5.0) EXPECT_LT(off(quick, i), off(all, i) + 0.5) << "pose " << t << " " << m.name(i);
       EXPECT_LT((quick.world_from_joint[i].translation() - all.world_from_joint[i].translation()).norm(), 0.005)
           << "pose " << t << " " << m.name(i);
     }
@@ -139,7 +140,11 @@ TEST_F(HierarchicalIcpTest, TrackingTriesTheStartPoseFirst) {
   }
   const FrameFit fit = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{}, &previous);
   const FrameFit fresh = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{});
+  const FrameFit searched = FitFrame(*model_, data.positions, data.normals, full, &previous);
   EXPECT_GT(fit.root_candidates, 1) << fit.Summary();
+  EXPECT_EQ(fit.root_candidates, searched.root_candidates);
+  for (int i = 0; i < m.JointCount(); ++i)  // what the full search gives, exactly
+    EXPECT_TRUE(fit.world_from_joint[i].isApprox(searched.world_from_joint[i], 1e-12)) << m.name(i);
   EXPECT_EQ(fit.status, FitStatus::kOk) << fit.Summary();
   EXPECT_EQ(fresh.status, FitStatus::kOk) << fresh.Summary();
   for (int i = 0; i < m.JointCount(); ++i)
