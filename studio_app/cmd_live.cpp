@@ -65,6 +65,7 @@ struct LiveCommand {
   int in_flight = 2;
   bool wait = false;
   bool from_template = false;
+  bool full_search = false;   // rank every root start on every frame (the fit before the start pose was tried first)
   std::string stats;
   std::string record;         // --simulated: also record the raw take here, as `hullcap record` does
   bool stream = false;        // send every pose as a skeleton stream (docs/streaming.md)
@@ -301,7 +302,9 @@ void Run(const LiveCommand& c) {
   co.write_ply = co.write_obj = false;
   if (const std::string err = co.Check(); !err.empty()) throw InputError("live: " + err);
   auto carve = std::make_shared<const CarveStage>(played, co, StageIo::kMemory);
-  auto track = std::make_shared<const TrackStage>(played, c.template_path, TrackOptions{}, StageIo::kMemory);
+  TrackOptions track_options;
+  track_options.fit.start_pose_first = !c.full_search;
+  auto track = std::make_shared<const TrackStage>(played, c.template_path, track_options, StageIo::kMemory);
 
   std::vector<Frameset> frames;
   if (!c.simulated) {
@@ -458,6 +461,8 @@ void AddLiveCommand(CLI::App& app) {
   cmd->add_flag("--wait", c->wait, "Wait for room at the entrance instead of dropping (every frame is processed)");
   cmd->add_flag("--from-template", c->from_template,
                 "Fit every frame from the template alone (default: from the last good pose)");
+  cmd->add_flag("--full-search", c->full_search,
+                "Rank every root start on every frame (slower; by default the last good pose's root is tried first)");
   cmd->add_option("--stats", c->stats, "Write the figures as JSON to this file (docs/live.md)");
   cmd->add_option("--record", c->record,
                   "--simulated: also record the raw take into this (new) recording folder, as 'hullcap record' does");
