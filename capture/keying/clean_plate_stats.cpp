@@ -11,7 +11,7 @@ namespace hullcap::keying {
 
 CleanPlateAccumulator::CleanPlateAccumulator(std::string camera, int width, int height)
     : camera_(std::move(camera)), width_(width), height_(height),
-      sum_(std::size_t(width) * height * 3, 0.0), sum_sq_(std::size_t(width) * height * 3, 0.0) {}
+      sum_(std::size_t(width) * height * 3, 0u), sum_sq_(std::size_t(width) * height * 3, 0u) {}
 
 bool CleanPlateAccumulator::Add(const cv::Mat& bgr) {
   const int k = offered_++;
@@ -29,12 +29,16 @@ bool CleanPlateAccumulator::Add(const cv::Mat& bgr) {
                         std::to_string(width_) + "x" + std::to_string(height_) + "; skipped");
     return false;
   }
+  if (frames_ >= kMaxCleanPlateFrames) {
+    warnings_.push_back(what + "beyond the " + std::to_string(kMaxCleanPlateFrames) + " frames the statistics hold; skipped");
+    return false;
+  }
   tbb::parallel_for(0, height_, [&](int y) {
     const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
-    double* s = sum_.data() + std::size_t(y) * width_ * 3;
-    double* q = sum_sq_.data() + std::size_t(y) * width_ * 3;
+    std::uint32_t* s = sum_.data() + std::size_t(y) * width_ * 3;
+    std::uint32_t* q = sum_sq_.data() + std::size_t(y) * width_ * 3;
     for (int i = 0; i < width_ * 3; ++i) {
-      const double v = p[i];
+      const std::uint32_t v = p[i];
       s[i] += v;
       q[i] += v * v;
     }
@@ -54,11 +58,11 @@ CleanPlateStats CleanPlateAccumulator::Finish() const {
   tbb::parallel_for(0, height_, [&](int y) {
     float* m = out.mean.ptr<float>(y);
     float* sd = out.stddev.ptr<float>(y);
-    const double* s = sum_.data() + std::size_t(y) * width_ * 3;
-    const double* q = sum_sq_.data() + std::size_t(y) * width_ * 3;
+    const std::uint32_t* s = sum_.data() + std::size_t(y) * width_ * 3;
+    const std::uint32_t* q = sum_sq_.data() + std::size_t(y) * width_ * 3;
     for (int i = 0; i < width_ * 3; ++i) {
-      const double mean = s[i] / n;
-      const double var = std::max(0.0, q[i] / n - mean * mean);
+      const double mean = double(s[i]) / n;
+      const double var = std::max(0.0, double(q[i]) / n - mean * mean);
       m[i] = float(mean);
       sd[i] = float(std::sqrt(var));
     }

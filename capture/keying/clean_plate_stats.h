@@ -6,6 +6,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,10 @@ struct CleanPlateStats {
 };
 
 // Accumulates CV_8UC3 clean-plate frames of one camera. Frames of another size or type are skipped
-// with a warning naming `camera` and the plate index.
+// with a warning naming `camera` and the plate index; so are frames beyond kMaxCleanPlateFrames.
+// The most frames the integer sums hold exactly (kMaxCleanPlateFrames x 255^2 < 2^32).
+inline constexpr int kMaxCleanPlateFrames = 65000;
+
 class CleanPlateAccumulator {
  public:
   CleanPlateAccumulator(std::string camera, int width, int height);
@@ -37,7 +41,10 @@ class CleanPlateAccumulator {
   int width_, height_;
   int frames_ = 0;
   int offered_ = 0;
-  std::vector<double> sum_, sum_sq_;  // per pixel and channel; double: 20 x 255^2 stays exact
+  // Per pixel and channel, exact integers: half the memory of doubles (a camera's accumulator is
+  // touched once per plate, so its size is what costs), and the same mean and sigma as summing in
+  // double, whose sums of integers below 2^53 are exact too.
+  std::vector<std::uint32_t> sum_, sum_sq_;
   std::vector<std::string> warnings_;
 };
 
