@@ -1,5 +1,7 @@
 #include "common/image_file.h"
 
+#include "common/png_fast_decode.h"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -7,12 +9,25 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 namespace hullcap {
 
 namespace {
 
 std::string Size(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// The file's bytes; false when it cannot be read whole (OpenCV then reads it and says why).
+bool ReadBytes(const std::string& path, std::vector<std::uint8_t>* bytes) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return false;
+  const std::streamoff size = in.tellg();
+  if (size <= 0) return false;
+  bytes->resize(std::size_t(size));
+  in.seekg(0);
+  in.read(reinterpret_cast<char*>(bytes->data()), size);
+  return in.gcount() == size;
+}
 
 }  // namespace
 
@@ -80,8 +95,11 @@ ImageRead ReadImageFile(const std::string& path, int flags, int expected_width, 
     r.why = "wrong size " + Size(w, h) + " (its header), the rig says " + Size(expected_width, expected_height);
     return r;
   }
+  std::vector<std::uint8_t> bytes;
+  // PNGs as hullcap writes them take the fast path (common/png_fast_decode.h); the rest OpenCV.
+  const bool fast = known && ReadBytes(path, &bytes) && DecodePngFast(bytes.data(), bytes.size(), flags, &r.image);
   try {
-    r.image = cv::imread(path, flags);
+    if (!fast) r.image = cv::imread(path, flags);
   } catch (const cv::Exception& e) {
     r.status = ImageReadStatus::kUnreadable;
     r.why = std::string("unreadable image (") + e.err + ")";
