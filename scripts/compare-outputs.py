@@ -16,7 +16,10 @@ compared by its format with the fields of the tables below masked:
   recordings  cameras/<camera>.raw and index.bin (docs/formats.md, "Recording"): every byte except the
               capture clocks and the checksums that cover them (IGNORED_RECORDING_BYTES); those
               checksums are verified on each side instead
-  the rest    by bytes, the first differing byte offset: PNG, JPG, PLY, OCC, OBJ, BVH, C3D, TRC, MOT,
+  PNG         by pixels when the bytes differ (8-bit grey, grey+alpha, RGB, RGBA, not interlaced):
+              an encoder may write the same image with other row filters or compression; in frame
+              records the hash and size of a PNG output are masked, the PNG itself being compared
+  the rest    by bytes, the first differing byte offset: JPG, PLY, OCC, OBJ, BVH, C3D, TRC, MOT,
               FBX, GLB, MP4. None of them embeds a time: the FBX writer puts the fixed creation time
               2000-01-01 00:00:00:000 in its header (and the footer derived from it), the MP4 writer
               leaves the container's creation time at zero.
@@ -99,6 +102,10 @@ IGNORED_RECORDING_BYTES = {
                     ((24, 32), "spread_ns: spread of its frames' capture timestamps"),
                     ((-4, None), "crc: covers the two times (verified on each side)")],
 }
+
+PNG_LABEL = "PNG encoding (the images' pixels are compared; PNG outputs' hash and size in frame records)"
+# "hash", "path" of a .png, "size" of one output of a frame record (docs/formats.md, "Frame records").
+PNG_OUTPUT = re.compile(r'("hash":\s*)"[0-9a-f]*"(,\s*"path":\s*"[^"]*\.png",\s*"size":\s*)\d+')
 
 TEXT_SUFFIXES = (".html", ".htm", ".txt", ".log", ".md", ".bvh", ".trc", ".mot", ".obj", ".toml", ".xml", ".yaml")
 CHUNK = 8 << 20
@@ -307,6 +314,11 @@ def _read_text(pa, pb, roots, masked):
 def compare_json(pa, pb, rel, roots):
     masked = set()
     ta, tb = _read_text(pa, pb, roots, masked)
+    if fnmatch.fnmatchcase(rel, "*frame_records/*.json"):
+        ma, mb = PNG_OUTPUT.sub(r'\1"<png>"\2"<png>"', ta), PNG_OUTPUT.sub(r'\1"<png>"\2"<png>"', tb)
+        if (ma, mb) != (ta, tb) and ta != tb and ma == mb:
+            masked.add(PNG_LABEL)
+        ta, tb = ma, mb
     rules = field_rules(rel)
     try:
         ja, jb = json.loads(ta), json.loads(tb)
@@ -442,8 +454,82 @@ def compare_index(pa, pb, rel, roots):
     return True, masked, None
 
 
+_PNG_CHANNELS = {0: 1, 2: 3, 4: 2, 6: 4}  # colour type -> samples per pixel
+
+
+def _png_rows(path):
+    """(width, height, channels, the image's bytes row by row, unfiltered) of an 8-bit,
+    non-interlaced PNG; raises ValueError for any other (the file is then compared by bytes)."""
+    import zlib
+    with open(path, "rb") as f:
+        data = f.read()
+    if not data.startswith(b"\x89PNG\r\n\x1a\n"):
+        raise ValueError("not a PNG")
+    pos, header, idat = 8, None, []
+    while pos + 8 <= len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        if kind == b"IHDR":
+            header = struct.unpack(">IIBBBBB", data[pos + 8:pos + 21])
+        elif kind == b"IDAT":
+            idat.append(data[pos + 8:pos + 8 + length])
+        elif kind == b"IEND":
+            break
+        pos += 12 + length
+    if header is None or header[2] != 8 or header[3] not in _PNG_CHANNELS or header[6] != 0:
+        raise ValueError("not an 8-bit non-interlaced PNG")
+    width, height, bpp = header[0], header[1], _PNG_CHANNELS[header[3]]
+    stride = width * bpp
+    raw = zlib.decompress(b"".join(idat))
+    if len(raw) != height * (stride + 1):
+        raise ValueError("short image data")
+    rows, prev = [], bytes(stride)
+    for y in range(height):
+        f, line = raw[y * (stride + 1)], raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)]
+        if f == 0:
+            cur = line
+        elif f == 2:
+            cur = bytes((a + b) & 255 for a, b in zip(line, prev))
+        elif f in (1, 3, 4):
+            out = bytearray(line)
+            for i in range(stride):
+                left = out[i - bpp] if i >= bpp else 0
+                up = prev[i]
+                if f == 1:
+                    out[i] = (out[i] + left) & 255
+                elif f == 3:
+                    out[i] = (out[i] + ((left + up) >> 1)) & 255
+                else:
+                    c = prev[i - bpp] if i >= bpp else 0
+                    p = left + up - c
+                    pa, pb, pc = abs(p - left), abs(p - up), abs(p - c)
+                    out[i] = (out[i] + (left if pa <= pb and pa <= pc else up if pb <= pc else c)) & 255
+            cur = bytes(out)
+        else:
+            raise ValueError(f"row filter {f}")
+        rows.append(cur)
+        prev = cur
+    return width, height, bpp, rows
+
+
+def compare_png(pa, pb, rel, roots):
+    try:
+        wa, ha, ca, ra = _png_rows(pa)
+        wb, hb, cb, rb = _png_rows(pb)
+    except Exception:  # a PNG this does not decode (16-bit, palette, interlaced, damaged): by bytes
+        return compare_binary(pa, pb, rel, roots)
+    if (wa, ha, ca) != (wb, hb, cb):
+        return False, set(), f"{wa}x{ha} with {ca} channels vs {wb}x{hb} with {cb}"
+    for y, (x, z) in enumerate(zip(ra, rb)):
+        if x != z:
+            i = next(k for k in range(len(x)) if x[k] != z[k])
+            return False, set(), f"pixels differ, the first at row {y}, column {i // ca}: {x[i]} vs {z[i]}"
+    return True, {PNG_LABEL}, None
+
+
 def comparator(rel):
     name = os.path.basename(rel)
+    if rel.lower().endswith(".png"):
+        return compare_png
     if rel.endswith(".json"):
         return compare_json
     if rel.endswith(".csv"):
