@@ -21,6 +21,7 @@ find_package(VTK REQUIRED COMPONENTS
   ChartsCore ViewsContext2D RenderingContextOpenGL2)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+find_package(ZLIB REQUIRED)  # silhouettes' PNGs (common/grey_png_encode.h)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # fast PNG decoding (common/png_fast_decode.h)
 find_package(Ceres REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
