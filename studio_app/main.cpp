@@ -3,6 +3,7 @@
 #include "studio_app/build_info.h"
 
 #include "common/disk_full_error.h"
+#include "common/heap_reuse.h"
 #include "common/input_error.h"
 
 #include <algorithm>
@@ -55,6 +56,7 @@ std::string ConfigErrorSentence(const std::string& what, const std::string& file
 }  // namespace
 
 int main(int argc, char** argv) {
+  hullcap::KeepFreedMemoryForReuse();  // per-frame buffers reused, not zero-faulted again each frame
   CLI::App app{"hullcap - markerless volumetric capture studio"};
   app.require_subcommand(1);
   app.set_version_flag("--version", hullcap::app::VersionLine(), "Print the version and the git commit it was built from");
