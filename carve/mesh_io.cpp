@@ -10,6 +10,7 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
+#include <cstring>
 #include <filesystem>
 #include <system_error>
 #include <unistd.h>
@@ -24,11 +25,42 @@ std::string Extension(const std::string& path) {
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   return ext;
 }
+
+// Binary PLY written directly, byte for byte what OpenMesh's writer makes of the same mesh (header,
+// float vertices, uchar-counted int faces in the mesh's order): building OpenMesh's half-edge
+// connectivity only to write the file cost a third of a frame's write time.
+void SavePly(const HullMesh& mesh, const std::string& path) {
+  std::string out = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(mesh.vertices.size()) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                    std::to_string(mesh.triangles.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::size_t header = out.size();
+  out.resize(header + mesh.vertices.size() * 12 + mesh.triangles.size() * 13);
+  char* p = out.data() + header;
+  static_assert(sizeof(float) == 4 && sizeof(int) == 4, "PLY float and int are 4 bytes");
+  for (const Eigen::Vector3f& v : mesh.vertices) {  // little-endian, as the x86-64 and ARM64 hosts are
+    const float xyz[3] = {v.x(), v.y(), v.z()};
+    std::memcpy(p, xyz, 12);
+    p += 12;
+  }
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    *p++ = 3;
+    const int idx[3] = {t[0], t[1], t[2]};
+    std::memcpy(p, idx, 12);
+    p += 12;
+  }
+  WriteFileAtomically(path, out);
+}
 }  // namespace
 
 void SaveMesh(const HullMesh& mesh, const std::string& path) {
   const std::string ext = Extension(path);
   if (ext != ".ply" && ext != ".obj") throw InputError("mesh file '" + path + "': use a .ply or .obj name");
+  for (const Eigen::Vector3i& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      if (t[k] < 0 || std::size_t(t[k]) >= mesh.vertices.size())
+        throw InputError("mesh for '" + path + "' has a triangle with vertex " + std::to_string(t[k]) + " of " +
+                         std::to_string(mesh.vertices.size()));
+  if (ext == ".ply") return SavePly(mesh, path);
   TriMesh tm;
   std::vector<TriMesh::VertexHandle> handles;
   handles.reserve(mesh.vertices.size());

@@ -64,6 +64,30 @@ TEST(CarveIo, MeshRoundTripsThroughPlyAndObj) {
   fs::remove_all(dir);
 }
 
+TEST(CarveIo, PlyMeshHoldsEveryVertexAndTriangleExactlyBehindOpenMeshsHeader) {
+  const CarveResult r = SphereHull();
+  const std::string dir = TempDir("ply");
+  const std::string path = dir + "/hull.ply";
+  SaveMesh(r.mesh, path);
+  const std::string bytes = ReadFile(path);
+  const std::string header = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(r.mesh.vertices.size()) +
+                             "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                             std::to_string(r.mesh.triangles.size()) +
+                             "\nproperty list uchar int vertex_indices\nend_header\n";
+  ASSERT_EQ(bytes.compare(0, header.size(), header), 0);
+  EXPECT_EQ(bytes.size(), header.size() + 12 * r.mesh.vertices.size() + 13 * r.mesh.triangles.size());
+  const HullMesh back = LoadMesh(path);  // OpenMesh's reader
+  ASSERT_EQ(back.vertices.size(), r.mesh.vertices.size());
+  ASSERT_EQ(back.triangles.size(), r.mesh.triangles.size());
+  for (std::size_t i = 0; i < back.vertices.size(); ++i) ASSERT_EQ(back.vertices[i], r.mesh.vertices[i]) << i;
+  for (std::size_t i = 0; i < back.triangles.size(); ++i) ASSERT_EQ(back.triangles[i], r.mesh.triangles[i]) << i;
+  HullMesh bad = r.mesh;
+  bad.triangles[3][1] = int(bad.vertices.size());
+  EXPECT_THROW(SaveMesh(bad, dir + "/bad.ply"), InputError);
+  EXPECT_FALSE(fs::exists(dir + "/bad.ply"));
+  fs::remove_all(dir);
+}
+
 TEST(CarveIo, SurfaceCloudRoundTripsThroughPlyAndPcd) {
   const CarveResult r = SphereHull();
   const std::string dir = TempDir("cloud");
