@@ -6,6 +6,9 @@ target_link_libraries(hullcap_live_take PUBLIC hullcap_sim hullcap_carve hullcap
 
 hullcap_add_test(live_pipeline_test SOURCES live_pipeline_test.cpp
   DEPS hullcap_live hullcap_live_take LABELS live TIMEOUT 300)
+# Fed at 1.5 times the rate it measures: alone on the machine, so the rate holds while it runs.
+hullcap_add_test(live_overload_test SOURCES live_overload_test.cpp
+  DEPS hullcap_live hullcap_live_take LABELS live TIMEOUT 300 RUN_SERIAL)
 # --simulated streams through fake cameras: not at the same time as the other streaming tests.
 hullcap_add_test(live_command_test SOURCES live_command_test.cpp ../studio_app/command_run.cpp
   DEPS hullcap_live_take hullcap_rigs hullcap_stream nlohmann_json::nlohmann_json LABELS live TIMEOUT 300
