@@ -69,6 +69,8 @@ def decode(data):
         if count == 0 or len(data) < pos + 4:
             raise StreamError("malformed skeleton description")
         (fps,) = struct.unpack_from("<f", data, pos)
+        if not math.isfinite(fps):
+            raise StreamError("malformed skeleton description")
         pos += 4
         joints = []
         for j in range(count):
@@ -83,7 +85,7 @@ def decode(data):
             v = _JOINT_REST.unpack_from(data, pos)
             pos += _JOINT_REST.size
             if not name or not (parent == -1 if j == 0 else 0 <= parent < j) or not all(math.isfinite(x) for x in v) \
-                    or not v[7] > 0:
+                    or not v[7] > 0 or abs(math.sqrt(sum(c * c for c in v[3:7])) - 1) > 1e-3:
                 raise StreamError(f"invalid joint {j} in the skeleton description")
             joints.append({"name": name, "parent": parent, "rest_offset": v[0:3], "rest_rotation": v[3:7],
                            "bone_length": v[7]})
@@ -177,10 +179,16 @@ class LiveLink:
                     self.build_armature()
                     newest = None  # frames before a new skeleton belong to the old one
             else:
+                ours = self.description is not None and m["skeleton_id"] == self.description["skeleton_id"]
+                if ours and m["status"] != "failed" and len(m["joints"]) != len(self.description["joints"]):
+                    # Well formed, but not this skeleton's frame: posing by index would fail.
+                    self.rejected += 1
+                    self.message = (f"rejected a datagram: frame {m['frame']} has {len(m['joints'])} joints, "
+                                    f"the skeleton {len(self.description['joints'])}")
+                    continue
                 self.frames += 1
                 self.last_frame, self.last_status = m["frame"], m["status"]
-                if self.description is not None and m["skeleton_id"] == self.description["skeleton_id"] \
-                        and m["status"] != "failed":
+                if ours and m["status"] != "failed":
                     newest = m
         if newest is not None:
             self.apply(newest)

@@ -176,6 +176,8 @@ class StreamClient:
     def __init__(self, host="127.0.0.1", port=DEFAULT_PORT):
         family = socket.AF_INET6 if ":" in host else socket.AF_INET
         self.sock = socket.socket(family, socket.SOCK_DGRAM)
+        # Room for a burst (valid or not) while the program is busy elsewhere; the system may grant less.
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
         self.sock.bind((host, port))
         self.address = self.sock.getsockname()[:2]
         self.skeleton = None

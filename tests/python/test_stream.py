@@ -9,14 +9,18 @@ Environment: as test_reader.py, plus HULLCAP_EXE (the built hullcap).
 import json
 import os
 import select
+import socket
 import struct
 import subprocess
 import sys
+import time
 import unittest
 
 sys.path.insert(0, os.environ["HULLCAP_PYTHON_DIR"])
 import hullcap  # noqa: E402
 from hullcap import stream  # noqa: E402
+
+import stream_datagrams  # noqa: E402  (beside this file)
 
 HULLCAP = os.environ["HULLCAP_EXE"]
 PERF = os.path.join(os.environ["HULLCAP_TEST_DATA"], "performance")
@@ -105,6 +109,78 @@ class StreamClientTest(unittest.TestCase):
             stream.decode(datagrams[1][:4] + struct.pack("<H", 7) + datagrams[1][6:])
         with self.assertRaisesRegex(stream.StreamError, "magic"):
             stream.decode(b"GARBAGE" * 10)
+
+
+class ReceivingThroughBadDatagramsTest(unittest.TestCase):
+    """Datagrams that are not valid messages, sent over UDP to the client: each is dropped and
+    counted, and the valid frame sent after it arrives (stream_datagrams.py has the list)."""
+
+    def sender(self, port):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
+        s.connect(("127.0.0.1", port))
+        self.addCleanup(s.close)
+        return s
+
+    def test_the_client_drops_them_and_keeps_receiving(self):
+        bad = stream_datagrams.malformed()
+        with stream.StreamClient("127.0.0.1", 0) as client:
+            out = self.sender(client.address[1])
+            out.send(stream_datagrams.description(0))
+            self.assertIsInstance(client.receive(timeout=5), stream.Skeleton)
+            sequence = 1
+            for number, (what, data) in enumerate(bad, start=1):
+                out.send(data)
+                out.send(data)
+                out.send(stream_datagrams.frame(number, sequence))
+                sequence += 1
+                m = client.receive(timeout=5)
+                self.assertIsInstance(m, stream.Frame, f"after {what}: {client.last_error}")
+                self.assertEqual(m.frame, number, what)
+                head = m.positions_by_name(client.skeleton)["Joint0"]
+                for axis in range(3):
+                    self.assertAlmostEqual(head[axis], stream_datagrams.frame_position(number, 0)[axis], places=5)
+                self.assertTrue(client.last_error, what)
+            self.assertEqual(client.rejected, 2 * len(bad))
+            self.assertEqual(client.lost, 0)
+            # A well-formed frame that does not fit the skeleton is a message, refused where it is used.
+            out.send(stream_datagrams.mismatched_frame(500, sequence))
+            m = client.receive(timeout=5)
+            self.assertEqual(len(m.positions), stream_datagrams.JOINTS - 1)
+            with self.assertRaises(stream.StreamError):
+                m.positions_by_name(client.skeleton)
+            self.assertIsNone(client.receive(timeout=0.05))
+
+    def test_the_command_line_drops_them_and_prints_the_frames(self):
+        bad = stream_datagrams.malformed()
+        cli = subprocess.Popen([sys.executable, "-m", "hullcap.stream", "--listen", "127.0.0.1:0", "--json",
+                                "--timeout", "20", "--frames", str(len(bad) + 1)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               cwd=os.environ["HULLCAP_PYTHON_DIR"])
+        try:
+            first = cli.stderr.readline()
+            out = self.sender(int(first.split()[2].rsplit(":", 1)[1]))
+            out.send(stream_datagrams.description(0))
+            for number, (_, data) in enumerate(bad, start=1):
+                out.send(data)
+                out.send(stream_datagrams.frame(number, number))
+                time.sleep(0.01)  # the client reads as they come: its socket buffer does not fill
+            out.send(stream_datagrams.mismatched_frame(len(bad) + 1, len(bad) + 1))
+            stdout, err = cli.communicate(timeout=30)
+        finally:
+            if cli.poll() is None:
+                cli.kill()
+        self.assertEqual(cli.returncode, 0, err)
+        lines = [json.loads(line) for line in stdout.splitlines()]
+        frames = [m for m in lines if m["type"] == "frame"]
+        self.assertEqual([m["frame"] for m in frames], list(range(1, len(bad) + 2)))
+        self.assertEqual(sorted(frames[0]["joints"]), stream_datagrams.NAMES)
+        self.assertIsInstance(frames[-1]["joints"], list)  # not matched to the skeleton's names
+        self.assertIn(f"0 datagrams lost, {len(bad)} rejected", err)
+
+    def test_the_client_listens_on_this_computer_by_default(self):
+        self.assertEqual(stream.StreamClient.__init__.__defaults__[0], "127.0.0.1")
+        self.assertEqual(stream.parse_address("127.0.0.1:0"), ("127.0.0.1", 0))
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 hullcap_add_test(skeleton_stream_format_test SOURCES skeleton_stream_format_test.cpp DEPS hullcap_stream)
 hullcap_add_test(skeleton_stream_sender_test SOURCES skeleton_stream_sender_test.cpp
   DEPS hullcap_stream hullcap_test_support)
+hullcap_add_test(skeleton_stream_receiver_test SOURCES skeleton_stream_receiver_test.cpp DEPS hullcap_stream)
 # hullcap stream to a socket of the test, and to the Blender add-on in a headless Blender (skipped
 # when Blender is absent).
 hullcap_add_test(stream_cli_test SOURCES stream_cli_test.cpp ../studio_app/command_run.cpp
@@ -9,3 +10,12 @@ hullcap_add_test(stream_cli_test SOURCES stream_cli_test.cpp ../studio_app/comma
 target_compile_definitions(stream_cli_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>"
   HULLCAP_LIVE_LINK="${PROJECT_SOURCE_DIR}/python/blender/hullcap_live_link.py")
 add_dependencies(stream_cli_test hullcap)
+# The Blender add-on's receive path against datagrams that are not valid messages, in a headless
+# Blender (skipped when Blender is absent).
+add_test(NAME StreamReceiver.BlenderLiveLinkDropsBadDatagrams
+  COMMAND sh -c "command -v blender > /dev/null 2>&1 || { echo 'Blender is not installed: skipped'; exit 77; }; \
+exec blender -b --factory-startup --python-exit-code 1 --python \"$0\" -- \"$1\" \"$2\""
+    ${CMAKE_CURRENT_SOURCE_DIR}/live_link_bad_datagrams.py ${PROJECT_SOURCE_DIR}/python/blender/hullcap_live_link.py
+    ${PROJECT_SOURCE_DIR}/tests/python)
+set_tests_properties(StreamReceiver.BlenderLiveLinkDropsBadDatagrams PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+  LABELS stream)

@@ -155,6 +155,16 @@ TEST_F(StreamCliTest, BadOptionsAreRefusedNamingThem) {
   EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
 }
 
+// Without --stream-to the stream goes to this computer only, from `hullcap stream` and `hullcap live`.
+TEST_F(StreamCliTest, TheStreamGoesToThisComputerByDefault) {
+  CommandRun r = Hullcap("stream --help");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("127.0.0.1:14747"), std::string::npos) << r.output;
+  r = Hullcap("live --help");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("127.0.0.1:14747"), std::string::npos) << r.output;
+}
+
 // The Blender side: loads the add-on from its file, listens on the port, writes `ready`, then runs
 // the add-on's timer function until the last frame has arrived (or 40 s passed) and compares.
 const char* kBlenderScript = R"PY(
