@@ -62,6 +62,7 @@ struct RecordArgs {
   std::string play;  // session to play through the simulated cameras
   std::string motion = "gestures";
   int frames = 60;
+  bool loop = false;  // repeat the rendered take until --seconds, --framesets or Ctrl-C
   double height = 1.75;
   std::uint32_t body_seed = 1;
   std::uint64_t seed = 1;
@@ -230,6 +231,8 @@ void Record(const RecordArgs& a) {
   if (o.seconds == 0 && a.framesets == 0 && !a.simulated) o.seconds = 4.0;
   o.max_framesets = a.framesets;
   std::string source = "cameras of the rig";
+  if (a.loop && (!a.simulated || !a.play.empty()))
+    throw InputError("--loop repeats a rendered take: it needs --simulated without --play");
   if (a.simulated) {
     o.simulated = true;
     if (!a.play.empty()) {
@@ -244,8 +247,9 @@ void Record(const RecordArgs& a) {
     } else {
       o.rig = a.rig.empty() ? DefaultSimulatedRig() : LoadRig(ResolveRigFile(a.rig, "--rig"));
       o.simulation = RenderedStudio(o.rig, a);
-      o.last_seq = a.frames - 1;
-      source = "simulated studio rendering '" + a.motion + "' (" + std::to_string(a.frames) + " frames)";
+      o.last_seq = a.loop ? -1 : a.frames - 1;
+      source = "simulated studio rendering '" + a.motion + "' (" + std::to_string(a.frames) + " frames" +
+               (a.loop ? ", repeated" : "") + ")";
     }
     auto bar = std::make_shared<ProgressBar>("prepare", !a.quiet);
     o.simulation.progress = [bar](int done, int total) { bar->Update(done, total); };
@@ -301,6 +305,7 @@ void Record(const RecordArgs& a) {
   if (a.simulated && a.play.empty()) {
     opts["motion"] = a.motion;
     opts["frames"] = a.frames;
+    opts["loop"] = a.loop;
     opts["height"] = a.height;
     opts["body_seed"] = a.body_seed;
     opts["seed"] = a.seed;
@@ -400,6 +405,9 @@ void AddRecordCommand(CLI::App& app) {
   cmd->add_option("--play", a->play, "With --simulated: a session (e.g. from `hullcap simulate`) the cameras show");
   cmd->add_option("--motion", a->motion, "With --simulated, no --play: the performer's motion")->capture_default_str();
   cmd->add_option("--frames", a->frames, "With --simulated, no --play: frames to render and record")->capture_default_str();
+  cmd->add_flag("--loop", a->loop,
+                "With --simulated, no --play: repeat the rendered frames until --seconds, --framesets or Ctrl-C "
+                "(long test takes: the frame numbers go on, the pictures repeat)");
   cmd->add_option("--height", a->height, "With --simulated: the performer's height, metres")->capture_default_str();
   cmd->add_option("--body-seed", a->body_seed, "With --simulated: the performer's proportions seed");
   cmd->add_option("--seed", a->seed, "With --simulated: sensor noise seed");
