@@ -3,7 +3,10 @@
 # studio's own acquisition, assembly and writer) x 640x480 Mono8 x 30 fps for SECONDS (default 600)
 # through `hullcap record --simulated --loop`, the recorder's VmRSS sampled every 10 s.
 #
-#   bash scripts/soak-record.sh [SECONDS] [FOLDER]     # FOLDER default: build/soak (removed afterwards)
+#   bash scripts/soak-record.sh [SECONDS] [FOLDER]     # FOLDER default: build/soak
+#
+# FOLDER keeps record.log (the recorder's output, a line a second) and stats.json; the take itself
+# is removed.
 #
 # The recorder writes every byte to the disk as in a real take (page cache, writeback, fsync every
 # 2 s): 147 MB/s, 88 GB in 10 minutes. So that the disk is not filled, the script frees the blocks of
@@ -44,7 +47,8 @@ printf '%8s %10s %14s %12s\n' seconds VmRSS_MB written_GB on_disk_GB
 while kill -0 "$pid" 2> /dev/null; do
   sleep 10
   kill -0 "$pid" 2> /dev/null || break
-  rss=$(awk '/^VmRSS:/ {print int($2 / 1024)}' "/proc/$pid/status" 2> /dev/null || echo 0)
+  rss=$(awk '/^VmRSS:/ {print int($2 / 1024)}' "/proc/$pid/status" 2> /dev/null || true)
+  [ -n "$rss" ] || break  # it has just ended
   written=0
   for f in "$take"/cameras/*.raw; do
     [ -f "$f" ] || continue
@@ -64,13 +68,15 @@ done
 rc=0
 wait "$pid" || rc=$?
 tail -n 25 "$log"
-stats=$take/stats.json
-[ -f "$stats" ] || { echo "soak-record.sh: the recorder wrote no stats.json (exit $rc)" >&2; exit 1; }
+[ -f "$take/stats.json" ] || { echo "soak-record.sh: the recorder wrote no stats.json (exit $rc)" >&2; exit 1; }
+stats=$folder/stats.json  # kept beside the log: which framesets were lost, and why
+cp "$take/stats.json" "$stats"
 dropped=$(python3 -c "import json,sys; f=json.load(open(sys.argv[1]))['framesets']; print(f['incomplete_dropped'] + f['skipped'] + f['not_written'])" "$stats")
+breakdown=$(python3 -c "import json,sys; f=json.load(open(sys.argv[1]))['framesets']; print(', '.join(k + ' ' + str(f[k]) for k in ('incomplete_dropped', 'skipped', 'not_written', 'incomplete_kept')))" "$stats")
 incomplete=$(python3 -c "import json,sys; f=json.load(open(sys.argv[1]))['framesets']; print(f['incomplete_kept'] + f['incomplete_dropped'])" "$stats")
 written=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['framesets']['written'])" "$stats")
 min_fps=$(python3 -c "import json,sys; print(min(c['fps'] for c in json.load(open(sys.argv[1]))['cameras']))" "$stats")
 growth=$(( ${rss_last:-0} - ${rss_60:-${rss_last:-0}} ))
-echo "soak: exit $rc, $written framesets written, $dropped dropped, $incomplete incomplete, slowest camera $min_fps fps;" \
+echo "soak: exit $rc, $written framesets written, $dropped dropped, $incomplete incomplete ($breakdown), slowest camera $min_fps fps;" \
   "VmRSS ${rss_60:-?} MB at 60 s, ${rss_last:-?} MB at the end, at most $rss_max MB (growth $growth MB)"
 [ "$rc" -eq 0 ] && [ "$dropped" -eq 0 ] && [ "$incomplete" -eq 0 ] && [ "$growth" -le "$max_growth_mb" ]

@@ -192,6 +192,30 @@ TEST(AppCommands, RefuseBeforeALongWriteThatCannotFit) {
   fs::remove_all(out);
 }
 
+// --loop repeats the rendered frames until --framesets (or --seconds): more framesets than rendered
+// frames. Without it the take ends after its frames; with --play it is refused.
+TEST(AppCommands, RecordLoopRepeatsTheRenderedTake) {
+  const fs::path out = fs::temp_directory_path() / ("hullcap_app_loop_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const auto written = [](const std::string& output) {
+    const auto at = output.find(" framesets written");
+    if (at == std::string::npos) return -1;
+    const auto from = output.rfind(' ', at - 1);
+    return std::stoi(output.substr(from + 1, at - from - 1));
+  };
+  CommandRun r = Hullcap("record --simulated --loop --frames 3 --framesets 12 --quiet --out " + (out / "loop").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("3 frames, repeated"), std::string::npos) << r.output;
+  EXPECT_GT(written(r.output), 3) << r.output;  // 12 unless a frameset was dropped on a busy machine
+  r = Hullcap("record --simulated --frames 3 --framesets 12 --quiet --out " + (out / "once").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_LE(written(r.output), 3) << r.output;
+  r = Hullcap("record --simulated --loop --play " + out.string() + " --out " + (out / "play").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--loop repeats a rendered take"), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
 TEST_F(TrackedSessionTest, ReportRendersViewsPlotsAndFlaggedFrames) {
   const CommandRun r = Hullcap("report " + dir_.string() + " --size 160 --joints LeftArm,LeftForeArm,NoSuchJoint");
   ASSERT_EQ(r.code, 0) << r.output;
