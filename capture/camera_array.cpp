@@ -1,6 +1,7 @@
 #include "capture/camera_array.h"
 
 #include "capture/internal/aravis_glue.h"
+#include "capture/internal/sanitizer_handoff.h"
 #include "capture/trigger_clock.h"
 #include "common/input_error.h"
 #include "rigs/rig.h"
@@ -690,6 +691,7 @@ void CameraArray::Impl::Release(const AssembledFrameset& fs) {
     Cam& cam = *cams[c];
     ArvBuffer* b = cam.buffers[fs.handle[c]];
     std::lock_guard<std::mutex> lock(cam.stream_mutex);
+    internal::HandOffRelease(b);  // its metadata was read above; the collector writes it next
     if (cam.stream) arv_stream_push_buffer(cam.stream, b);
     else g_object_unref(b);  // its stream is gone; the buffer is ours (the pool memory stays)
   }
@@ -846,7 +848,10 @@ void CameraArray::Impl::CollectorLoop() {
     const bool last_round = stop_collect;
     for (auto& cam : cams)
       if (!cam->lost)  // a lost camera is out of the take; its stream is being released
-        while (ArvBuffer* b = arv_stream_try_pop_buffer(cam->stream)) HandleBuffer(*cam, b, &closed, &rejected);
+        while (ArvBuffer* b = arv_stream_try_pop_buffer(cam->stream)) {
+          internal::HandOffAcquire(b);
+          HandleBuffer(*cam, b, &closed, &rejected);
+        }
     if (!last_round && !opt.simulated) CheckForLostCameras(&closed);  // in-process cameras cannot vanish
     assembler->Advance(SteadyNs(), &closed);
     Dispatch(&closed);

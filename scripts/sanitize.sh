@@ -31,7 +31,7 @@ case "$kind" in
   thread)
     dir=${HULLCAP_SANITIZE_DIR:-build-tsan}
     flags="-fsanitize=thread -fno-omit-frame-pointer"
-    export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
+    export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:history_size=7}
     # Suppressions for third-party code only (tests/tsan.supp says why each is there).
     export TSAN_OPTIONS="$TSAN_OPTIONS:suppressions=$PWD/tests/tsan.supp"
     # The threaded parts without the hullcap executable (whose tests drive whole commands): frameset

@@ -55,9 +55,17 @@ inline std::uint8_t ClassifyChanged(const std::uint8_t* in, const std::uint8_t* 
   return chroma.IsScreen(in[0], in[1], in[2]) ? kRawKeyed : kRawForeground;
 }
 
+// Under ThreadSanitizer the clones' resolver, which runs while the program is being loaded, is
+// instrumented and crashes before the sanitizer has started: one plain version there.
+#if defined(__SANITIZE_THREAD__)
+#define HULLCAP_AVX2_CLONES
+#else
+#define HULLCAP_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
 // Rule (a) for one row: out[x] = 1 where the pixel left the clean plate's box, else 0. Returns the
 // sum of all channels. Plain loops that GCC vectorises; cloned for AVX2 with a run-time choice.
-__attribute__((target_clones("avx2", "default"))) std::uint32_t BoxRow(
+HULLCAP_AVX2_CLONES std::uint32_t BoxRow(
     const std::uint8_t* __restrict px, const std::uint8_t* __restrict mean, const std::uint8_t* __restrict tol,
     std::uint8_t* __restrict out, int n) {
   std::uint32_t sum = 0;
