@@ -113,9 +113,10 @@ struct FrameFitOptions {
   // Tracking (a start pose given): the start pose's root is ranked and solved alone first, and the
   // other root starts are ranked and solved only when that fit is not confident (accept_segment_ratio,
   // below). The full search would have led with the same hypothesis on such a frame unless another
-  // start ranked clearly better (root_search.start_pose_margin) and then only solved it. false =
-  // every root start ranked on every frame.
-  bool start_pose_first = true;
+  // start ranked clearly better (root_search.start_pose_margin) and then only solved it. Off by
+  // default: on a held-out jump it kept a wrong arm that the full search mended (docs/icp.md);
+  // the live studio turns it on for its frame rate.
+  bool start_pose_first = false;
   // ... but when the first of them fits ok with every segment matching at least this share of its
   // samples, the others are not solved (they are on recovery, if the fit turns poor). In [0, 1];
   // 1 = always solve them all.

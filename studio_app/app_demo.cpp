@@ -331,7 +331,9 @@ int RunDemo(const DemoOptions& o) {
     lco.carve.mesh = false;
     lco.write_ply = lco.write_obj = false;
     auto carve = std::make_shared<const CarveStage>(played, lco, StageIo::kMemory);
-    auto track = std::make_shared<const TrackStage>(played, scan_result.template_path, TrackOptions{}, StageIo::kMemory);
+    TrackOptions live_track;  // as hullcap live tracks
+    live_track.fit.start_pose_first = true;
+    auto track = std::make_shared<const TrackStage>(played, scan_result.template_path, live_track, StageIo::kMemory);
     const std::vector<Frameset> frames = live::PreloadFramesets(*played, 30);
     live::LivePipeline pipeline(key, carve, track, live::LiveOptions{});
     live::PlayFramesets(frames, played->info().fps, o.live_seconds, pipeline);

@@ -22,9 +22,9 @@ class TrackStageCommand final : public StageCommand {
     if (!o.batch()) {
       o.Flag("--from-previous", t.from_previous,
              "Start each frame from the previous frame's pose (frames then run one after another)");
-      o.Flag("--full-search", full_search_,
-             "With --from-previous, still rank every root start on every frame "
-             "(slower; by default the previous pose's root is tried first and the others only when it does not fit)");
+      o.Flag("--start-pose-first", start_pose_first_,
+             "With --from-previous, try the previous pose's root alone first and rank the other root starts only "
+             "when that fit is not confident (faster; the live studio's default; docs/icp.md)");
     }
     o.Option("--refine", t.fit.refine.iterations,
              "Iterations of the articulated refinement after the hierarchy (0 = the paper's hierarchy alone)");
@@ -47,7 +47,7 @@ class TrackStageCommand final : public StageCommand {
   TrackOptions Options() const {
     TrackOptions t = options_;
     t.fit.recover = !no_recover_;
-    t.fit.start_pose_first = !full_search_;
+    t.fit.start_pose_first = start_pose_first_;
     return t;
   }
 
@@ -55,7 +55,7 @@ class TrackStageCommand final : public StageCommand {
   TrackOptions options_;
   std::string template_path_;
   bool no_recover_ = false;
-  bool full_search_ = false;
+  bool start_pose_first_ = false;
 };
 
 }  // namespace

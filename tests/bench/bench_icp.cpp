@@ -181,8 +181,8 @@ void BM_FitSession(benchmark::State& state, const IcpModel* model, const Session
 
 // BM_TrackSession: the same frames tracked in order as the live studio and `hullcap track
 // --from-previous` do, one fit at a time (each from the previous pose when that fit was ok), with a
-// workspace kept; ms_per_frame is the wall time of one fit. Side by side: start_pose_first (the
-// default) and full_search (every root start ranked on every frame).
+// workspace kept; ms_per_frame is the wall time of one fit. Side by side: start_pose_first (the live
+// studio's) and full_search (every root start ranked on every frame, the default).
 void BM_TrackSession(benchmark::State& state, const IcpModel* model, const SessionFrames* f, FrameFitOptions o) {
   const int frames = int(f->points.size());
   double seconds = 0;
@@ -238,10 +238,10 @@ void RegisterSessions() {
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime()
           ->Iterations(1);
-    FrameFitOptions full_search;
-    full_search.start_pose_first = false;
-    for (const auto& [label, o] : {std::pair<std::string, FrameFitOptions>{"start_pose_first", FrameFitOptions{}},
-                                   std::pair<std::string, FrameFitOptions>{"full_search", full_search}})
+    FrameFitOptions first;
+    first.start_pose_first = true;
+    for (const auto& [label, o] : {std::pair<std::string, FrameFitOptions>{"start_pose_first", first},
+                                   std::pair<std::string, FrameFitOptions>{"full_search", FrameFitOptions{}}})
       benchmark::RegisterBenchmark(("BM_TrackSession/" + name + "/" + label).c_str(), BM_TrackSession, &model, f, o)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime()

@@ -93,8 +93,9 @@ TEST_F(HierarchicalIcpTest, StartPoseGivesTheSameAnswer) {
 TEST_F(HierarchicalIcpTest, TrackingTriesTheStartPoseFirst) {
   const KinematicModel& m = body_->model;
   std::mt19937 rng(99);
-  FrameFitOptions full;
-  full.start_pose_first = false;
+  FrameFitOptions first;
+  first.start_pose_first = true;
+  const FrameFitOptions full;
   int quick_frames = 0;
   for (int t = 0; t < 4; ++t) {
     const BodyPose truth = RandomPose(*body_, RandomPoseOptions{}, rng);
@@ -103,7 +104,7 @@ TEST_F(HierarchicalIcpTest, TrackingTriesTheStartPoseFirst) {
       for (int k = 0; k < m.DofCount(i); ++k) previous.angles[i][k] += 0.04 * ((i + k + t) % 2 ? 1 : -1);
     ClampToLimits(m, &previous);
     const TemplateSurface data = SampleSyntheticSurface(*body_, truth, 0.01, 300 + t);
-    const FrameFit quick = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{}, &previous);
+    const FrameFit quick = FitFrame(*model_, data.positions, data.normals, first, &previous);
     const FrameFit all = FitFrame(*model_, data.positions, data.normals, full, &previous);
     EXPECT_EQ(quick.status, FitStatus::kOk) << quick.Summary();
     EXPECT_EQ(all.root_candidates, 1 + full.root_yaw_candidates);
@@ -138,7 +139,7 @@ TEST_F(HierarchicalIcpTest, TrackingTriesTheStartPoseFirst) {
     data.positions[k] = (half * (data.positions[k].cast<double>() - pivot) + pivot).cast<float>();
     data.normals[k] = (half * data.normals[k].cast<double>()).cast<float>();
   }
-  const FrameFit fit = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{}, &previous);
+  const FrameFit fit = FitFrame(*model_, data.positions, data.normals, first, &previous);
   const FrameFit fresh = FitFrame(*model_, data.positions, data.normals, FrameFitOptions{});
   const FrameFit searched = FitFrame(*model_, data.positions, data.normals, full, &previous);
   EXPECT_GT(fit.root_candidates, 1) << fit.Summary();
