@@ -17,10 +17,12 @@ struct LiveOptions {
   // drops whole framesets early instead of building latency.
   int input_capacity = 2;
   // Frames admitted and not yet out (waiting or in a stage). A frameset arriving when this many are
-  // in flight is dropped too: frames queued behind the slowest stage only add latency. With 2, one
-  // frame is in the slowest stage (tracking) while the next is keyed and carved for it: on two cores
-  // that is as fast as 3 or 4 at half the latency (docs/live.md); more cores may gain from 3.
-  int max_in_flight = 2;
+  // in flight is dropped too: frames queued behind the slowest stage only add latency. With 3, one
+  // frame can wait between carving and tracking while tracking (the slowest stage) works, so the
+  // tracker never waits for the next frame's carve: on an otherwise idle 2-core machine 3 kept up
+  // with 30 fps (0.3 % dropped) where 2 dropped 4 % (docs/live.md); on a machine loaded by other
+  // work more only add latency.
+  int max_in_flight = 3;
   // Frames waiting between two stages (key -> carve, carve -> track). A full hand-off makes the
   // stage before it wait, so frames are dropped only at the entrance, never half-processed.
   int handoff_capacity = 1;

@@ -62,7 +62,7 @@ struct LiveCommand {
   double fps = 0;  // 0 = the session's
   int preload = 30;
   int queue = 2;
-  int in_flight = 2;
+  int in_flight = 3;
   bool wait = false;
   bool from_template = false;
   bool full_search = false;   // rank every root start on every frame (the fit before the start pose was tried first)
