@@ -676,18 +676,15 @@ void CameraArray::Impl::HandleBuffer(Cam& cam, ArvBuffer* b, std::vector<Assembl
   assembler->Add(a, closed, rejected);
   if (!seen[std::size_t(cam.index)] && assembler->LatestSeq(cam.index, &first_seq[std::size_t(cam.index)]))
     seen[std::size_t(cam.index)] = true;
-  bool returned = false;
-  if (!ok) {
-    arv_stream_push_buffer(cam.stream, b);
-    returned = true;
-  }
-  if (rejected->size() > before && !returned) arv_stream_push_buffer(cam.stream, b);
+  // A rejected frame's buffer goes back at once; a placed one, filled or failed, when its frameset
+  // has been delivered (Release): the delivery thread reads the slot's metadata until then.
+  if (rejected->size() > before) arv_stream_push_buffer(cam.stream, b);
   rejected->clear();
 }
 
 void CameraArray::Impl::Release(const AssembledFrameset& fs) {
   for (std::size_t c = 0; c < fs.state.size(); ++c) {
-    if (fs.state[c] != SlotState::kFilled) continue;
+    if (fs.state[c] == SlotState::kMissing) continue;  // filled or failed: the slot holds a buffer
     Cam& cam = *cams[c];
     ArvBuffer* b = cam.buffers[fs.handle[c]];
     std::lock_guard<std::mutex> lock(cam.stream_mutex);
