@@ -165,8 +165,6 @@ bool SolveStartPoseFirst(const FrameContext& ctx, const RootRanker& ranker, cons
   const KinematicModel& km = ctx.model.kinematics();
   ranker.Rank(start, ranked_start);
   search->distinct = DistinctHypotheses(*ranked_start, true, o.root_search);
-  search->used.assign(search->distinct.size(), false);
-  search->used[0] = true;
   const Hypothesis ranked = search->distinct[0];
   FrameFit f;
   std::vector<Eigen::Isometry3d> est = SolveHypothesis(ctx, ranker, 0, false, search, &f);
@@ -184,8 +182,6 @@ bool SolveStartPoseFirst(const FrameContext& ctx, const RootRanker& ranker, cons
   const RefineResult rr = RefineArticulated(ctx.model, ctx.data, o.refine, &est);
   search->best = Finish(ctx, search->distinct[0], est, summaries, true);
   search->best.refine = rr;
-  search->best_est = std::move(est);
-  search->best_i = 0;
   SetStatus(o, km, &search->best);
   return true;
 }

@@ -110,17 +110,17 @@ struct FrameFitOptions {
   // root_search.turned_yaw_degrees from it);
   // the best of them is refined. >= 1; more are tried on recovery.
   int root_hypotheses = 2;
-  // Tracking (a start pose given): the start pose's root is ranked and solved alone first, and the
-  // other root starts are ranked and solved only when that fit is not confident (accept_segment_ratio,
-  // below). The full search would have led with the same hypothesis on such a frame unless another
-  // start ranked clearly better (root_search.start_pose_margin) and then only solved it. Off by
-  // default: on a held-out jump it kept a wrong arm that the full search mended (docs/icp.md);
-  // the live studio turns it on for its frame rate.
-  bool start_pose_first = false;
   // ... but when the first of them fits ok with every segment matching at least this share of its
   // samples, the others are not solved (they are on recovery, if the fit turns poor). In [0, 1];
   // 1 = always solve them all.
   double accept_segment_ratio = 0.65;
+  // Tracking (a start pose given): the start pose's root is ranked and solved alone first, and the
+  // other root starts are ranked and solved only when that fit is not confident (accept_segment_ratio,
+  // above). The full search would have led with the same hypothesis on such a frame unless another
+  // start ranked clearly better (root_search.start_pose_margin) and then only solved it. Off by
+  // default: on a held-out jump it kept a wrong arm that the full search mended (docs/icp.md);
+  // the live studio turns it on for its frame rate.
+  bool start_pose_first = false;
   double data_spacing = 0.02;    // metres: the hull's points are thinned to this spacing before fitting, > 0
   double claim_distance = 0.02;  // metres: a data point within this of a fitted segment is explained by it, > 0
   double claim_normal_dot = 0.0; // ... if the normals agree this much, in [-1, 1]

@@ -24,6 +24,16 @@ std::string Relative(const std::string& path, const std::string& base) {
   if (ec || rel.empty() || rel.string().rfind("..", 0) == 0) return path;
   return rel.string();
 }
+
+// The session's tallies from its frames.
+void CountStatuses(TrackSessionResult* r) {
+  for (const TrackedFrame& t : r->frames) {
+    r->ok += t.fit.status == FitStatus::kOk;
+    r->poor += t.fit.status == FitStatus::kPoor;
+    r->failed += t.fit.status == FitStatus::kFailed;
+    r->missing_hulls += t.hull.empty();
+  }
+}
 }  // namespace
 
 TrackStage::TrackStage(std::shared_ptr<const Session> session, const std::string& template_path,
@@ -128,12 +138,7 @@ void TrackStage::Finish(const std::vector<FrameRecord>& records) {
     t.fit.pose = NeutralPose(model_->kinematics());
     result_.frames.push_back(std::move(t));
   }
-  for (const TrackedFrame& t : result_.frames) {
-    result_.ok += t.fit.status == FitStatus::kOk;
-    result_.poor += t.fit.status == FitStatus::kPoor;
-    result_.failed += t.fit.status == FitStatus::kFailed;
-    result_.missing_hulls += t.hull.empty();
-  }
+  CountStatuses(&result_);
   result_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - created_).count();
   WriteSummary(result_.frames, result_.seconds);
 }
@@ -171,12 +176,7 @@ TrackSessionResult TrackStage::TrackAll(const std::function<void(int, int)>& pro
   } else {
     tbb::parallel_for(0, n, [&](int i) { track(i, nullptr); });
   }
-  for (const TrackedFrame& t : result.frames) {
-    result.ok += t.fit.status == FitStatus::kOk;
-    result.poor += t.fit.status == FitStatus::kPoor;
-    result.failed += t.fit.status == FitStatus::kFailed;
-    result.missing_hulls += t.hull.empty();
-  }
+  CountStatuses(&result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - created_).count();
   WriteSummary(result.frames, result.seconds);
   return result;
