@@ -207,6 +207,7 @@ struct CameraArray::Impl {
 
   static void StreamCallback(void* user, ArvStreamCallbackType type, ArvBuffer* buffer);
   static void Fill(ArvBuffer* buffer, void* user, guint32 exposure_us, guint32 gain, ArvPixelFormat pf);
+  static std::uint64_t ExposureTimestamp(Cam* cam, ArvBuffer* buffer);
 };
 
 CameraArray::Impl::~Impl() {
@@ -234,6 +235,26 @@ void CameraArray::Impl::StreamCallback(void* user, ArvStreamCallbackType type, A
   impl->wake_cv.notify_one();
 }
 
+// A fake camera stamps a frame when its thread wakes to fill it, a real camera at exposure. The
+// thread sleeps until the next multiple of its frame period (of real time, in whole microseconds),
+// so that multiple is the frame's exposure: the timestamp is set back to it. A thread that the host
+// woke late then still gives its frame the instant it was due, as a real camera's clock would (its
+// delivery is late, its instant is not), instead of showing the next frame's image in the next
+// frameset. Free run only; a triggered fake camera's frame is the trigger's.
+std::uint64_t CameraArray::Impl::ExposureTimestamp(Cam* cam, ArvBuffer* buffer) {
+  const std::uint64_t ts = arv_buffer_get_timestamp(buffer);
+  ArvFakeCamera* fake = arv_fake_device_get_fake_camera(ARV_FAKE_DEVICE(cam->fake_device));
+  guint32 trigger_mode = 0, period_us = 0;
+  if (!fake || !arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_MODE, &trigger_mode) ||
+      trigger_mode != 0 ||
+      !arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_ACQUISITION_FRAME_PERIOD_US, &period_us) ||
+      period_us == 0)
+    return ts;
+  const std::uint64_t exposure = FramePeriodStart(ts, period_us);
+  arv_buffer_set_timestamp(buffer, exposure);
+  return exposure;
+}
+
 void CameraArray::Impl::Fill(ArvBuffer* buffer, void* user, guint32, guint32, ArvPixelFormat) {
   // Runs in the fake camera's stream thread. arv_buffer_get_image_data reports size 0 in-process,
   // so the buffer is found through its user data and the size comes from the configuration.
@@ -243,7 +264,7 @@ void CameraArray::Impl::Fill(ArvBuffer* buffer, void* user, guint32, guint32, Ar
   if (slot == 0 || slot > cam->buffers.size()) return;
   std::uint8_t* dst = cam->pool + (slot - 1) * cam->stride;
   Impl* impl = cam->impl;
-  const std::uint64_t ts = arv_buffer_get_timestamp(buffer);
+  const std::uint64_t ts = ExposureTimestamp(cam, buffer);
   impl->clock.SetEpochOnce(ts);
   const std::int64_t seq = std::max<std::int64_t>(0, impl->clock.SeqFor(ts));
   if (!cam->prepared.empty()) {

@@ -70,4 +70,10 @@ std::uint64_t TriggerClock::TimeOf(std::int64_t seq) const {
   return issued_[std::size_t(seq - first_issued_)];
 }
 
+std::uint64_t FramePeriodStart(std::uint64_t timestamp_ns, std::uint32_t period_us) {
+  if (period_us == 0) return timestamp_ns;
+  const std::uint64_t us = timestamp_ns / 1000;
+  return (us - us % period_us) * 1000;
+}
+
 }  // namespace hullcap::capture

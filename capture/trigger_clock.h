@@ -51,4 +51,9 @@ class TriggerClock {
   std::int64_t next_seq_ = 0;
 };
 
+// The start of the frame period that `timestamp_ns` falls in, on a grid of whole multiples of
+// `period_us` microseconds of the same clock (how a free-running fake camera schedules its frames);
+// `timestamp_ns` unchanged when period_us is 0.
+std::uint64_t FramePeriodStart(std::uint64_t timestamp_ns, std::uint32_t period_us);
+
 }  // namespace hullcap::capture

@@ -66,5 +66,20 @@ TEST(TriggerClock, RecordsFromOneThreadWhileAnotherAsks) {
   EXPECT_EQ(clock.SeqFor(199995), 19999);
 }
 
+// A frame filled late in its period (a fake camera's thread woken late) keeps the period's start,
+// so frames of one instant share a timestamp however late each thread ran.
+TEST(FramePeriodStart, ALateFillKeepsThePeriodItWasDueIn) {
+  const std::uint32_t period_us = 33333;  // 30 fps, as the fake camera's register holds it
+  const std::uint64_t k = 53'000'000'000ULL;  // a period index of today (about 5.3e10 periods since 1970)
+  const std::uint64_t start_ns = k * period_us * 1000;
+  EXPECT_EQ(FramePeriodStart(start_ns, period_us), start_ns);
+  EXPECT_EQ(FramePeriodStart(start_ns + 40'000, period_us), start_ns);            // woken 40 us late
+  EXPECT_EQ(FramePeriodStart(start_ns + 25'000'000, period_us), start_ns);        // 25 ms late
+  EXPECT_EQ(FramePeriodStart(start_ns + 33'332'999, period_us), start_ns);        // the last ns of it
+  EXPECT_EQ(FramePeriodStart(start_ns + 33'333'000, period_us), start_ns + 33'333'000);  // the next period
+  EXPECT_EQ(FramePeriodStart(start_ns + 70'000'000, period_us), start_ns + 66'666'000);  // two periods on
+  EXPECT_EQ(FramePeriodStart(start_ns + 123, 0), start_ns + 123);                 // no period: unchanged
+}
+
 }  // namespace
 }  // namespace hullcap::capture
