@@ -6,11 +6,15 @@
 #include "session/session_layout.h"
 #include "skeleton/template_io.h"
 
+#include <nlohmann/json.hpp>
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <atomic>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <mutex>
 
 namespace hullcap {
@@ -23,6 +27,34 @@ std::string Relative(const std::string& path, const std::string& base) {
   const fs::path rel = fs::relative(path, base, ec);
   if (ec || rel.empty() || rel.string().rfind("..", 0) == 0) return path;
   return rel.string();
+}
+
+// The carve summary's frames whose hull reaches faces of the capture volume. The summary is the
+// carver's report, not an input the fit needs: when it is missing or unreadable there is nothing to add.
+std::map<int, std::vector<std::string>> ReadCutFaces(const std::string& hull_dir) {
+  std::map<int, std::vector<std::string>> cut;
+  std::ifstream in(fs::path(hull_dir) / "carve.json");
+  if (!in) return cut;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array()) return cut;
+  for (const nlohmann::json& f : j["frames"]) {
+    if (!f.is_object() || !f.contains("frame") || !f["frame"].is_number_integer() || !f.contains("touched_faces") ||
+        !f["touched_faces"].is_array())
+      continue;
+    std::vector<std::string> faces;
+    for (const nlohmann::json& face : f["touched_faces"])
+      if (face.is_string()) faces.push_back(face.get<std::string>());
+    if (!faces.empty()) cut[f["frame"].get<int>()] = std::move(faces);
+  }
+  return cut;
+}
+
+// "+y side" / "-x and +y sides"
+std::string SidesText(const std::vector<std::string>& faces) {
+  std::string s;
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == faces.size() ? " and " : ", ") + faces[i];
+  return s + (faces.size() == 1 ? " side" : " sides");
 }
 
 // The session's tallies from its frames.
@@ -54,6 +86,7 @@ TrackStage::TrackStage(std::shared_ptr<const Session> session, const std::string
   out_dir_ = TrackOutDir(dir, options);
   hull_dir_ = TrackHullDir(dir, options);
   options_json_ = TrackOptionsToJson(options);
+  if (io_ == StageIo::kFiles) cut_faces_ = ReadCutFaces(hull_dir_);
 }
 
 std::string TrackStage::base_dir() const { return session_->dir(); }
@@ -74,6 +107,7 @@ HullSurfaceFrame TrackStage::ReadHull(int frame) const {
   h.frame = frame;
   std::string file;
   if (LoadHullSurface(hull_dir_, frame, &h.points, &h.normals, &file, &h.problem)) h.source = Relative(file, session_->dir());
+  if (const auto it = cut_faces_.find(frame); it != cut_faces_.end()) h.cut_faces = it->second;
   return h;
 }
 
@@ -84,6 +118,10 @@ TrackedFrame TrackStage::Track(const HullSurfaceFrame& hull, const BodyPose* sta
   if (hull.problem.empty()) {
     t.hull = hull.source;
     t.fit = FitFrame(*model_, hull.points, hull.normals, options_.fit, start, workspace);
+    // The operator's first question about a poor frame: was the performer in the volume?
+    if (t.fit.status != FitStatus::kOk && !hull.cut_faces.empty())
+      t.fit.reason += std::string(t.fit.reason.empty() ? "" : "; ") + "the hull reaches the capture volume's " +
+                      SidesText(hull.cut_faces) + ", so the performer was probably partly outside the volume";
   } else {
     t.fit.status = FitStatus::kFailed;
     t.fit.reason = hull.problem;

@@ -17,6 +17,7 @@
 
 #include <chrono>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +32,9 @@ struct HullSurfaceFrame {
   std::vector<Eigen::Vector3f> points, normals;
   std::string source;   // where it came from, relative to the session folder ("" when there is none)
   std::string problem;  // a sentence when there is no usable hull (the frame then fails)
+  // The faces of the capture volume the hull reaches ("-x" .. "+z", the carver's touched_faces): the
+  // performer was probably partly outside the volume there, which a frame that fits poorly names.
+  std::vector<std::string> cut_faces;
 };
 
 class TrackStage final : public FrameStage {
@@ -46,7 +50,8 @@ class TrackStage final : public FrameStage {
   // workspace: the calling thread's (FitFrame's buffers reused from frame to frame); null = a fresh one.
   TrackedFrame Track(const HullSurfaceFrame& hull, const BodyPose* start = nullptr,
                      FitWorkspace* workspace = nullptr) const;
-  // The file source: <hulls>/<frame>_surface.ply, else the surface of <hulls>/<frame>.occ.
+  // The file source: <hulls>/<frame>_surface.ply, else the surface of <hulls>/<frame>.occ; the cut
+  // faces from the carve summary (<hulls>/carve.json) when there is one.
   HullSurfaceFrame ReadHull(int frame) const;
   // The file sink: <tracking>/<frame>.json (atomically); returns its path.
   std::string WritePose(const TrackedFrame& frame) const;
@@ -85,6 +90,7 @@ class TrackStage final : public FrameStage {
   std::shared_ptr<const IcpModel> model_;
   std::string hull_dir_, out_dir_;
   std::vector<int> frames_;
+  std::map<int, std::vector<std::string>> cut_faces_;  // from the carve summary, frames that reach the volume's faces
   std::chrono::steady_clock::time_point created_;
   // One fit workspace per thread that runs frames (Run is called from several threads at once).
   mutable tbb::enumerable_thread_specific<FitWorkspace> workspaces_;

@@ -130,6 +130,7 @@ void LivePipeline::CarveLoop() {
         const CarveResult& r = w->out.hull.result;
         s.points = r.surface.points;
         s.normals = r.surface.normals;
+        s.cut_faces = r.touched_faces;
         if (s.points.empty())
           s.problem = w->out.problem = "the hull of frame " + std::to_string(s.frame) + " is empty" +
                                        (r.reason.empty() ? "" : " (" + r.reason + ")");

@@ -2,9 +2,12 @@
 # Tracking on bodies and motion the project did not make, as docs/icp.md ("Held-out bodies and real
 # motion") reports it. For each validation-corpus performer (sim/performer_corpus.h) a scan session
 # is simulated in the performer's own scan pose, keyed, carved at 5 mm and built into a template
-# (hullcap scan); then stretches of real motion-capture clips are simulated with that performer,
-# keyed, carved at 1 cm and tracked with the built template and with the ground-truth template
-# (icp_accuracy), which tells the template's share of an error from the tracker's.
+# (hullcap scan), which a range-of-motion trial of the same performer then refines (hullcap scan
+# --rom); then stretches of real motion-capture clips are simulated with that performer, keyed,
+# carved at 1 cm and tracked with the template from the scan alone, the refined template and the
+# ground-truth template (icp_accuracy), which tells the template's share of an error from the
+# tracker's. Frames whose hull the capture volume cut off (the performer partly outside it: the
+# carver flags them) are counted apart by icp_accuracy.
 #
 #   bash scripts/measure-tracking-corpus.sh [work folder] [tune|heldout] [performer ...]
 #
@@ -105,7 +108,11 @@ prepare() {  # dir voxel simulate-args...
 for p in "${PERFORMERS[@]}"; do
   body="$WORK/$PART/$p"
   prepare "$body/scan" 0.005 --corpus-performer "$p" --motion scan --frames 1
-  [ -f "$body/scan/template/template.json" ] || "$HC" scan "$body/scan" >/dev/null || true
+  # The studio's template: the scan, refined by a range-of-motion trial of the same performer (the
+  # procedural trial: arm circles, elbow bends, leg swings; 60 frames over its 6 s), as a studio
+  # records one after the scan. template_seed.json is the scan alone, template.json the refined one.
+  prepare "$body/rom" 0.01 --corpus-performer "$p" --motion range_of_motion --frames 60 --fps 10
+  [ -f "$body/scan/template/functional.json" ] || "$HC" scan "$body/scan" --rom "$body/rom" >/dev/null || true
   sessions=()
   for c in "${CLIPS[@]}"; do
     IFS=: read -r name file start frames <<<"$c"
@@ -116,8 +123,12 @@ for p in "${PERFORMERS[@]}"; do
   if [ ! -f "$body/scan/template/template.json" ]; then
     echo "$p: the template builder refused the scan ($body/scan); ground-truth template only"
     "$ACC" --scan "$body/scan" --scan-frame 0 --joints ${ICP_ACCURACY_ARGS:-} "${sessions[@]}"
-  else
-    "$ACC" --scan "$body/scan" --scan-frame 0 --template "$body/scan/template/template.json" --joints \
+  elif [ ! -f "$body/scan/template/template_seed.json" ]; then
+    echo "$p: the range-of-motion trial did not refine the template ($body/rom); the scan's template only"
+    "$ACC" --scan "$body/scan" --scan-frame 0 --template "scan=$body/scan/template/template.json" --joints \
       ${ICP_ACCURACY_ARGS:-} "${sessions[@]}"
+  else
+    "$ACC" --scan "$body/scan" --scan-frame 0 --template "scan=$body/scan/template/template_seed.json" \
+      --template "scan + trial=$body/scan/template/template.json" --joints ${ICP_ACCURACY_ARGS:-} "${sessions[@]}"
   fi
 done

@@ -2,19 +2,21 @@
 // ICP against the simulator's ground truth, per segment and motion, beside a plain per-segment rigid
 // ICP with PCL. Not a unit test (minutes of work); docs/icp.md lists the figures and the commands.
 //
-//   icp_accuracy --scan <scan session> [--scan-frame F] [--template T] [--paper] [--track] [--pcl]
+//   icp_accuracy --scan <scan session> [--scan-frame F] [--template [NAME=]T ...] [--paper] [--track] [--pcl]
 //                [--hinge-axes-across-bend] [--joints] [--per-frame] [--skip-gt] [--from-truth] [--frames A-B] [--set NAME=VALUE ...]
 //                <sessions...>
 //
 // --scan builds the ground-truth template (true joint centres of the scan pose, the scan's carved
 // hull surface labelled by the skin's true vertex labels); --template also tracks with a template
-// file (e.g. from hullcap scan); --hinge-axes-across-bend gives that template's bent elbows and knees
+// file (e.g. from hullcap scan; repeatable, NAME=T names its column); --hinge-axes-across-bend gives that template's bent elbows and knees
 // their axis across the bend (the template's share of a forearm's error); --joints adds a row per joint centre; --paper adds the hierarchy without the articulated refinement;
 // --track adds tracking mode (each frame from the previous one's pose); --per-frame lists every frame
 // that is not ok or has a segment off by more than 10 degrees (its root and pelvis errors, the
 // segments off, the reason); --skip-gt runs the --template template only; --from-truth also starts
 // every frame at its true pose and lists that pose itself (a wrong answer from there is the score's
 // fault, not the search's); --frames limits the frames; --set changes a frame fit option.
+// Frames whose hull the carver flagged as cut off by the capture volume (hulls/carve.json,
+// "touches_boundary") are counted apart, and the "inside the volume" rows leave them out.
 #include "icp/hierarchical_icp.h"
 #include "icp/icp_model.h"
 #include "tests/support/pcl_baseline.h"
@@ -35,6 +37,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <set>
 
 namespace fs = std::filesystem;
 using namespace hullcap;
@@ -44,6 +47,8 @@ namespace {
 struct Frames {
   std::vector<int> index;
   std::vector<std::vector<Eigen::Vector3f>> points, normals;
+  std::set<int> at_boundary;                  // frames whose hull the carver flagged as cut by the volume
+  std::map<int, std::string> boundary_faces;  // those frames' faces ("+y", ...)
 };
 
 int g_first = -1, g_last = -1;  // --frames A-B: only these
@@ -63,8 +68,25 @@ Frames LoadFrames(const std::string& session_dir) {
     f.points.push_back(std::move(p));
     f.normals.push_back(std::move(n));
   }
+  // The carver's verdict: a hull that reaches a face of the capture volume is cut off there (the
+  // performer was partly outside it), so no fit can match the truth beyond it.
+  const fs::path summary = fs::path(session_dir) / "hulls" / "carve.json";
+  if (fs::exists(summary)) {
+    const nlohmann::json j = nlohmann::json::parse(ReadFile(summary.string()));
+    for (const nlohmann::json& fr : j.value("frames", nlohmann::json::array())) {
+      if (fr.value("status", std::string()) != "touches_boundary") continue;
+      const int frame = fr.value("frame", -1);
+      std::string faces;
+      for (const nlohmann::json& face : fr.value("touched_faces", nlohmann::json::array()))
+        faces += (faces.empty() ? "" : " ") + face.get<std::string>();
+      f.at_boundary.insert(frame);
+      f.boundary_faces[frame] = faces;
+    }
+  }
   return f;
 }
+
+const Frames* g_frames = nullptr;  // the session being measured (its boundary frames)
 
 struct Run {
   std::string method;
@@ -72,6 +94,9 @@ struct Run {
   TrackingAccuracy acc_ok;  // frames flagged ok only
   double ms_per_frame = 0;  // wall clock, frames in parallel
   int ok = 0, poor = 0, failed = 0;
+  // The frames inside the capture volume (the carver did not flag their hull as cut off).
+  TrackingAccuracy inside_ok;  // of those, the frames flagged ok
+  int inside_ok_count = 0, inside_poor = 0, inside_failed = 0, at_boundary = 0;
 };
 
 bool g_joints = false;     // --joints: one row per joint centre in the tables
@@ -111,10 +136,13 @@ void PrintFrames(const std::string& method, const KinematicModel& km, const std:
         across_deg = angle(pos("LeftUpLeg") - pos("RightUpLeg"), tj.at("LeftUpLeg") - tj.at("RightUpLeg"));
       }
     }
-    std::printf("  %4d %-6s in %.2f ex %.2f root %.1f cm up %.0f across %.0f joints %.1f cm%s |%s | %s\n", t.frame,
+    std::string boundary;
+    if (g_frames && g_frames->boundary_faces.count(t.frame))
+      boundary = " [hull cut at the volume's " + g_frames->boundary_faces.at(t.frame) + "]";
+    std::printf("  %4d %-6s in %.2f ex %.2f root %.1f cm up %.0f across %.0f joints %.1f cm%s%s |%s | %s\n", t.frame,
                 ToString(t.fit.status), t.fit.inlier_ratio, t.fit.data_explained, root_cm, up_deg, across_deg,
                 a.joint_centre_mean_cm,
-                t.fit.recovered ? " rec" : "", bad.c_str(), t.fit.reason.c_str());
+                t.fit.recovered ? " rec" : "", boundary.c_str(), bad.c_str(), t.fit.reason.c_str());
   }
 }
 
@@ -132,6 +160,18 @@ Run Summarise(const std::string& method, const IcpModel& model, const std::vecto
   }
   r.acc = CompareWithTruth(model.kinematics(), out, truth);
   r.acc_ok = CompareWithTruth(model.kinematics(), out, truth, false);
+  std::vector<TrackedFrame> inside;
+  for (const TrackedFrame& t : out) {
+    if (g_frames && g_frames->at_boundary.count(t.frame)) {
+      ++r.at_boundary;
+      continue;
+    }
+    inside.push_back(t);
+    r.inside_ok_count += t.fit.status == FitStatus::kOk;
+    r.inside_poor += t.fit.status == FitStatus::kPoor;
+    r.inside_failed += t.fit.status == FitStatus::kFailed;
+  }
+  r.inside_ok = CompareWithTruth(model.kinematics(), inside, truth, false);
   PrintFrames(method, model.kinematics(), out, truth);
   return r;
 }
@@ -190,6 +230,16 @@ Run PclAll(const std::string& method, const IcpModel& model, const Frames& f, co
   return r;
 }
 
+// The worst direction RMSE of the target segments: torso, upper arms, forearms, thighs, shins.
+double WorstTarget(const TrackingAccuracy& acc) {
+  double worst = 0;
+  for (const SegmentAccuracy& a : acc.segments)
+    if (a.label == "torso" || a.label.find("arm") != std::string::npos || a.label.find("thigh") != std::string::npos ||
+        a.label.find("shin") != std::string::npos)
+      worst = std::max(worst, a.direction_rmse_deg);
+  return worst;
+}
+
 void PrintTable(const std::string& motion, const std::vector<Run>& runs) {
   std::printf("\n### %s\n\n| segment |", motion.c_str());
   for (const Run& r : runs) std::printf(" %s |", r.method.c_str());
@@ -212,16 +262,17 @@ void PrintTable(const std::string& motion, const std::vector<Run>& runs) {
   std::printf("\n| frames ok / poor / failed |");
   for (const Run& r : runs) std::printf(" %d / %d / %d |", r.ok, r.poor, r.failed);
   std::printf("\n| worst of torso, arms, thighs, shins over ok frames (RMSE, deg) |");
-  for (const Run& r : runs) {
-    double worst = 0;
-    for (const SegmentAccuracy& a : r.acc_ok.segments)
-      if (a.label == "torso" || a.label.find("arm") != std::string::npos || a.label.find("thigh") != std::string::npos ||
-          a.label.find("shin") != std::string::npos)
-        worst = std::max(worst, a.direction_rmse_deg);
-    std::printf(" %.2f |", worst);
-  }
+  for (const Run& r : runs) std::printf(" %.2f |", WorstTarget(r.acc_ok));
   std::printf("\n| joint centres over ok frames (mean, cm) |");
   for (const Run& r : runs) std::printf(" %.2f |", r.acc_ok.joint_centre_mean_cm);
+  std::printf("\n| frames whose hull the capture volume cut off (carve: touches_boundary) |");
+  for (const Run& r : runs) std::printf(" %d |", r.at_boundary);
+  std::printf("\n| inside the volume: frames ok / poor / failed |");
+  for (const Run& r : runs) std::printf(" %d / %d / %d |", r.inside_ok_count, r.inside_poor, r.inside_failed);
+  std::printf("\n| inside the volume: worst of torso, arms, thighs, shins over ok frames (RMSE, deg) |");
+  for (const Run& r : runs) std::printf(" %.2f |", WorstTarget(r.inside_ok));
+  std::printf("\n| inside the volume: joint centres over ok frames (mean, cm) |");
+  for (const Run& r : runs) std::printf(" %.2f |", r.inside_ok.joint_centre_mean_cm);
   std::printf("\n| time per frame (ms, wall, frames in parallel) |");
   for (const Run& r : runs) std::printf(" %.1f |", r.ms_per_frame);
   std::printf("\n");
@@ -242,8 +293,8 @@ double Rmse(const TrackingAccuracy& a, const std::string& label) {
 
 void PrintSummary(const std::vector<SummaryRow>& rows) {
   std::printf("\n### summary over sessions (direction RMSE, deg: left/right the worse; joint centres mean cm)\n\n");
-  std::printf("| session | method | torso | upper arms | forearms | thighs | shins | worst | joints (cm) | ok / poor / failed | ms per frame |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| session | method | torso | upper arms | forearms | thighs | shins | worst | joints (cm) | ok / poor / failed | ms per frame | cut off by the volume | inside: ok / poor / failed | inside: worst over ok (deg) | inside: joints over ok (cm) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const SummaryRow& r : rows) {
     const TrackingAccuracy& a = r.run.acc;
     const double torso = Rmse(a, "torso");
@@ -252,9 +303,10 @@ void PrintSummary(const std::vector<SummaryRow>& rows) {
     const double thigh = std::max(Rmse(a, "left thigh"), Rmse(a, "right thigh"));
     const double shin = std::max(Rmse(a, "left shin"), Rmse(a, "right shin"));
     const double worst = std::max({torso, arm, fore, thigh, shin});
-    std::printf("| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d / %d / %d | %.1f |\n", r.session.c_str(),
-                r.method.c_str(), torso, arm, fore, thigh, shin, worst, a.joint_centre_mean_cm, r.run.ok, r.run.poor,
-                r.run.failed, r.run.ms_per_frame);
+    std::printf("| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d / %d / %d | %.1f | %d | %d / %d / %d | %.2f | %.2f |\n",
+                r.session.c_str(), r.method.c_str(), torso, arm, fore, thigh, shin, worst, a.joint_centre_mean_cm,
+                r.run.ok, r.run.poor, r.run.failed, r.run.ms_per_frame, r.run.at_boundary, r.run.inside_ok_count,
+                r.run.inside_poor, r.run.inside_failed, WorstTarget(r.run.inside_ok), r.run.inside_ok.joint_centre_mean_cm);
   }
 }
 
@@ -262,7 +314,8 @@ void PrintSummary(const std::vector<SummaryRow>& rows) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Tracking accuracy of the hierarchical ICP on simulated sessions"};
-  std::string scan, template_path;
+  std::string scan;
+  std::vector<std::string> template_paths;
   int scan_frame = 1, threads = 2;
   bool paper = false, pcl = false, track = false, skip_gt = false, oracle = false, hinge_across = false;
   std::vector<std::string> sessions, sets;
@@ -272,7 +325,9 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   app.add_option("--scan", scan, "Scan session (simulated) for the ground-truth template")->required();
   app.add_option("--scan-frame", scan_frame, "Frame of the scan session")->capture_default_str();
-  app.add_option("--template", template_path, "Also track with this template file");
+  app.add_option("--template", template_paths,
+                 "Also track with this template file, [NAME=]PATH (repeatable: each is a column, named NAME or by its session folder)")
+      ->allow_extra_args(false);
   app.add_option("--threads", threads, "Worker threads")->capture_default_str();
   app.add_flag("--paper", paper, "Also the hierarchy alone (no articulated refinement)");
   app.add_flag("--pcl", pcl, "Also the PCL per-segment rigid ICP baseline");
@@ -354,17 +409,29 @@ int main(int argc, char** argv) {
     const IcpModel gt_model = IcpModel::Prepare(gt);
     std::printf("ground-truth template from %s (%d surface points of the %s)\n", scan.c_str(), gt.surface.size(),
                 file.c_str());
-    std::unique_ptr<IcpModel> built;
-    if (!template_path.empty()) {
-      BodyTemplate body = LoadTemplate(template_path);
+    // The templates to compare (e.g. from the scan alone and refined by a range-of-motion trial):
+    // one is "builder template"; several are named by the session folder they were built in.
+    std::vector<std::unique_ptr<IcpModel>> builts;
+    std::vector<std::string> built_names;
+    for (const std::string& arg : template_paths) {
+      // NAME=PATH names the column; a bare path is "builder template" alone, else its session folder's.
+      const std::size_t eq = arg.find('=');
+      const std::string path = eq == std::string::npos ? arg : arg.substr(eq + 1);
+      BodyTemplate body = LoadTemplate(path);
       if (hinge_across) body.model = bench::HingeAxesAcrossTheBend(body.model);
-      built = std::make_unique<IcpModel>(IcpModel::Prepare(body));
+      builts.push_back(std::make_unique<IcpModel>(IcpModel::Prepare(body)));
+      const std::string folder = fs::absolute(path).parent_path().parent_path().filename().string();
+      built_names.push_back(eq != std::string::npos     ? arg.substr(0, eq) + " template"
+                            : template_paths.size() == 1 ? "builder template"
+                                                         : "template of " + folder);
     }
+    const IcpModel* built = builts.empty() ? nullptr : builts.front().get();
 
     std::map<std::string, std::vector<double>> required;  // segment label -> per-motion RMSE (GT template)
     std::vector<SummaryRow> summary;
     for (const std::string& session : sessions) {
       const Frames f = LoadFrames(session);
+      g_frames = &f;
       const TruthJoints truth = LoadTruthJoints((fs::path(session) / "ground_truth" / "joints.csv").string());
       std::vector<Run> runs;
       if (!skip_gt || !built) runs.push_back(TrackAll("hierarchical ICP, GT template", gt_model, f, o, truth));
@@ -377,7 +444,8 @@ int main(int argc, char** argv) {
         runs.push_back(TrackSequential("tracking mode (from previous), GT template", gt_model, f, o, truth));
       if (track && built)
         runs.push_back(TrackSequential("tracking mode (from previous), builder template", *built, f, o, truth));
-      if (built) runs.push_back(TrackAll("hierarchical ICP, builder template", *built, f, o, truth));
+      for (std::size_t k = 0; k < builts.size(); ++k)
+        runs.push_back(TrackAll("hierarchical ICP, " + built_names[k], *builts[k], f, o, truth));
       if (oracle && (!skip_gt || !built))
         runs.push_back(TrackAll("started at the true pose, GT template", gt_model, f, o, truth, true));
       if (oracle && built) {

@@ -1,4 +1,5 @@
 #include "icp/track_session.h"
+#include "icp/track_stage.h"
 
 #include "carve/hull_surface.h"
 #include "carve/surface_cloud_io.h"
@@ -124,6 +125,65 @@ TEST(TrackSession, TracksEveryFrameAndFlagsAMissingHull) {
   TrackOptions bad;
   bad.frame_count = 0;
   EXPECT_THROW(TrackSession(dir.string(), template_path, bad), InputError);
+  fs::remove_all(dir);
+}
+
+// A frame the capture volume cut off: the carve summary names the faces the hull reaches, the
+// tracker reads them with the hull and a frame that fits poorly says the performer was probably
+// partly outside the volume; a frame that fits well is left as it is.
+TEST(TrackStage, APoorFrameAtTheVolumesSideSaysThePerformerWasPartlyOutside) {
+  const fs::path dir = fs::temp_directory_path() / "hullcap_track_cut_test";
+  fs::remove_all(dir);
+  SessionInfo info;
+  info.kind = SessionKind::kPerformance;
+  info.frame_count = 3;
+  SessionWriter writer(dir.string(), info, MakeRingRig(RingRigOptions{}));
+  writer.Finish();
+  const SyntheticBody body = MakeSyntheticBody();
+  const std::string template_path = (dir / "template.json").string();
+  SaveTemplate(MakeSyntheticTemplate(body), template_path);
+  std::mt19937 rng(5);
+  const BodyPose pose = RandomPose(body, RandomPoseOptions{}, rng);
+  const TemplateSurface whole = SampleSyntheticSurface(body, pose, 0.01, 5);
+  fs::create_directories(dir / "hulls");
+  for (int f = 0; f < 3; ++f) {
+    SurfaceCloud cloud;
+    for (std::size_t k = 0; k < whole.positions.size(); ++k) {
+      // Frame 1: everything above the root's height is missing, as if the volume ended there.
+      if (f == 1 && whole.positions[k].z() > pose.root_position.z()) continue;
+      cloud.points.push_back(whole.positions[k]);
+      cloud.normals.push_back(whole.normals[k]);
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d_surface.ply", f);
+    SaveSurfaceCloud(cloud, (dir / "hulls" / name).string());
+  }
+  // The carver's summary: frames 0 and 1 reach the top of the volume, frame 2 reaches nothing.
+  std::ofstream(dir / "hulls" / "carve.json")
+      << R"({"format": "hullcap-carve/1", "frames": [
+           {"frame": 0, "status": "touches_boundary", "touched_faces": ["+z"]},
+           {"frame": 1, "status": "touches_boundary", "touched_faces": ["-x", "+z"]},
+           {"frame": 2, "status": "ok", "touched_faces": []}]})";
+
+  const TrackStage stage(std::make_shared<const Session>(Session::Open(dir.string())), template_path, TrackOptions{});
+  const HullSurfaceFrame h0 = stage.ReadHull(0), h1 = stage.ReadHull(1), h2 = stage.ReadHull(2);
+  EXPECT_EQ(h0.cut_faces, std::vector<std::string>({"+z"}));
+  EXPECT_EQ(h1.cut_faces, std::vector<std::string>({"-x", "+z"}));
+  EXPECT_TRUE(h2.cut_faces.empty());
+
+  const TrackedFrame t0 = stage.Track(h0), t1 = stage.Track(h1), t2 = stage.Track(h2);
+  EXPECT_EQ(t0.fit.status, FitStatus::kOk) << t0.fit.Summary();
+  EXPECT_EQ(t0.fit.reason.find("capture volume"), std::string::npos) << t0.fit.reason;
+  EXPECT_EQ(t2.fit.status, FitStatus::kOk) << t2.fit.Summary();
+  ASSERT_NE(t1.fit.status, FitStatus::kOk) << "half a body should not fit well";
+  EXPECT_NE(t1.fit.reason.find("the hull reaches the capture volume's -x and +z sides, so the performer was probably "
+                               "partly outside the volume"),
+            std::string::npos)
+      << t1.fit.reason;
+  // Without the carver's word the same frame says nothing about the volume.
+  HullSurfaceFrame plain = h1;
+  plain.cut_faces.clear();
+  EXPECT_EQ(stage.Track(plain).fit.reason.find("capture volume"), std::string::npos);
   fs::remove_all(dir);
 }
 
