@@ -1,5 +1,6 @@
 #include "capture/recorder.h"
 
+#include "capture/rig_cameras.h"
 #include "common/free_space.h"
 #include "common/input_error.h"
 #include "rigs/rig_io.h"
@@ -205,37 +206,35 @@ RecordResult Record(const RecordOptions& options) {
                      "a recording of " + std::to_string(std::llround(framesets)) + " framesets");
   }
 
-  // Before any thread is created: the camera array's threads inherit the priority.
-  const ScopedThreadPriority priority(options.priority);
-
-  CameraArrayOptions ao;
-  ao.cameras = CameraSpecsFromRig(options.rig);
-  ao.profile = options.profile;
-  ao.simulated = options.simulated;
-  ao.simulation = options.simulation;
-  ao.discovery_timeout_s = options.discovery_timeout_s;
-  ao.camera_lost_timeout_s = options.camera_lost_timeout_s;
+  // The priority is raised before any thread is created: the camera array's threads inherit it.
+  RigCamerasOptions co;
+  co.rig = options.rig;
+  co.profile = options.profile;
+  co.simulated = options.simulated;
+  co.simulation = options.simulation;
+  co.priority = options.priority;
+  co.discovery_timeout_s = options.discovery_timeout_s;
+  co.camera_lost_timeout_s = options.camera_lost_timeout_s;
   const bool stop_on_loss = options.on_camera_lost == CameraLostPolicy::kStop;
-  const char* const after_loss = stop_on_loss ? "the recording stops here; everything recorded before is intact"
-                                              : "the recording continues without it, its frames flagged missing";
+  co.after_loss = stop_on_loss ? "the recording stops here; everything recorded before is intact"
+                               : "the recording continues without it, its frames flagged missing";
+  co.notice = options.notice;
   std::atomic<bool> camera_lost{false};
   std::function<void()> wake_recorder;  // set once the wait below exists
   std::mutex wake_mutex;
-  ao.on_camera_lost = [&](const CameraLoss& l) {
-    CameraLoss told = l;
-    told.continues = after_loss;
-    if (options.notice) options.notice(told.Sentence());
+  co.on_camera_lost = [&](const CameraLoss&) {
     camera_lost = true;
     std::lock_guard<std::mutex> lock(wake_mutex);
     if (wake_recorder) wake_recorder();
   };
-  CameraArray array(ao);
+  RigCameras cameras(co);
+  CameraArray& array = cameras.array();
 
   RecordResult result;
   result.dir = options.out_dir;
   result.configuration = array.configuration();
   result.devices = array.DeviceLines();
-  result.priority_note = priority.note();
+  result.priority_note = cameras.priority_note();
 
   std::vector<RecordingCamera> rcams;
   for (const Camera& c : options.rig.cameras) rcams.push_back({c.name, c.serial, c.width, c.height, array.pixel_format()});
@@ -354,8 +353,7 @@ RecordResult Record(const RecordOptions& options) {
   }
   if (tap) tap->Finish();
 
-  result.stats = array.Stats();
-  for (CameraLoss& l : result.stats.lost) l.continues = after_loss;
+  result.stats = cameras.Stats();
   result.stats.framesets.written = writer.framesets_written();
   result.stats.framesets.not_written = not_written;
   result.framesets_written = writer.framesets_written();
