@@ -1,7 +1,8 @@
 // hullcap live: framesets through key -> carve -> track in memory, pipelined across frames
 // (live/live_pipeline.h), with figures at the end (docs/live.md). The source is a session played
-// back at its frame rate (--play; its frames read into memory first) or a simulated take filmed by
-// the in-process Aravis fake cameras (--simulated). The live window (studio_app/live_window/) shows
+// back at its frame rate (--play; its frames read into memory first), a simulated take filmed by
+// the in-process Aravis fake cameras (--simulated), or the rig's own cameras (--rig), opened as
+// `hullcap record` opens them (capture/rig_cameras.h). The live window (studio_app/live_window/) shows
 // hull, skeleton, camera images and counters unless --no-window; it runs on this (the main) thread
 // while the source hands framesets in from its own.
 #include "studio_app/commands.h"
@@ -9,7 +10,9 @@
 #include "studio_app/app_data_dir.h"
 
 #include "capture/camera_array.h"
+#include "capture/capture_profile.h"
 #include "capture/recorder.h"
+#include "capture/rig_cameras.h"
 #include "capture/keying/key_session.h"
 #include "capture/keying/key_stage.h"
 #include "carve/carve_stage.h"
@@ -30,6 +33,7 @@
 #include "studio_app/live_window/live_window.h"
 #include "studio_app/report/headless_display.h"
 
+#include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -52,10 +56,14 @@ namespace {
 struct LiveCommand {
   std::string play;
   bool simulated = false;
-  std::string rig_file;  // --simulated: "" = the 16-camera 640x480 ring
+  std::string rig_file;  // --simulated: the rig rendered ("" = the 16-camera 640x480 ring); else the rig filmed
+  std::string profile;   // --rig: the capture profile ("" = the default profile)
+  std::string priority = "realtime";   // --rig: of the cameras' stream threads
+  std::string on_camera_lost = "continue";
+  double camera_lost_after = 1.0;      // seconds of silence
   int sim_frames = 30;
   std::string sim_out;   // --simulated: where the take is rendered ("" = a temporary folder, removed)
-  std::string clean_plate;  // "" = the played session's own clean_plate/
+  std::string clean_plate;  // "" = the played session's own clean_plate/ (--rig: required)
   std::string template_path;
   double voxel = 0.01;
   double duration = 10;
@@ -67,7 +75,7 @@ struct LiveCommand {
   bool from_template = false;
   bool full_search = false;   // rank every root start on every frame (the fit before the start pose was tried first)
   std::string stats;
-  std::string record;         // --simulated: also record the raw take here, as `hullcap record` does
+  std::string record;         // --simulated, --rig: also record the raw take here, as `hullcap record` does
   bool stream = false;        // send every pose as a skeleton stream (docs/streaming.md)
   std::string stream_to;      // HOST:PORT; implies stream
   std::string osc_to;         // HOST:PORT: every pose as OSC bundles too
@@ -78,15 +86,39 @@ struct LiveCommand {
   double progress = 2;
 };
 
-void CheckSameRig(const Session& played, const Session& plates) {
-  const auto& a = played.rig().cameras;
+// The clean plates must be of the cameras filmed: the same names, in the same order, of the same sizes.
+// `filmed` names what is filmed in full (the played session's folder, the rig file), `short_name`
+// briefly ("the played session", "the rig").
+void CheckSameRig(const Rig& rig, const std::string& filmed, const std::string& short_name, const Session& plates) {
+  const auto& a = rig.cameras;
   const auto& b = plates.rig().cameras;
-  bool same = a.size() == b.size();
-  for (std::size_t i = 0; same && i < a.size(); ++i)
-    same = a[i].name == b[i].name && a[i].width == b[i].width && a[i].height == b[i].height;
-  if (!same)
-    throw InputError("live: the clean-plate session " + plates.dir() + " was filmed with another rig than " +
-                     played.dir() + " (its cameras differ); use clean plates of the same rig.");
+  std::string differs;
+  if (a.size() != b.size())
+    differs = "it has " + std::to_string(b.size()) + " cameras, " + short_name + " " + std::to_string(a.size());
+  for (std::size_t i = 0; differs.empty() && i < a.size(); ++i) {
+    if (a[i].name != b[i].name)
+      differs = "its camera " + std::to_string(i + 1) + " is " + b[i].name + ", that of " + short_name + " " + a[i].name;
+    else if (a[i].width != b[i].width || a[i].height != b[i].height)
+      differs = "its camera " + b[i].name + " is " + std::to_string(b[i].width) + "x" + std::to_string(b[i].height) +
+                ", that of " + short_name + " " + std::to_string(a[i].width) + "x" + std::to_string(a[i].height);
+  }
+  if (!differs.empty())
+    throw InputError("live: the clean-plate session " + plates.dir() + " was filmed with another rig than " + filmed +
+                     " (" + differs + "); use clean plates of the same rig.");
+}
+
+// --rig: keying the rig's cameras needs an image of the empty studio from every one of them.
+void CheckCleanPlates(const Session& plates) {
+  std::string without, looked;
+  for (int c = 0; c < plates.rig().CameraCount(); ++c) {
+    if (plates.CleanPlateCount(c) > 0) continue;
+    without += (without.empty() ? "" : ", ") + plates.rig().cameras[std::size_t(c)].name;
+    if (looked.empty()) looked = plates.CleanPlatePath(c, 0);
+  }
+  if (!without.empty())
+    throw InputError("live: the clean-plate session " + plates.dir() + " has no clean plate of camera(s) " + without +
+                     " (looked for " + looked + " and the like); film the empty studio with the same rig into its "
+                     "clean_plate/ folder.");
 }
 
 using Seconds = std::chrono::duration<double>;
@@ -135,21 +167,48 @@ std::string RenderTake(const LiveCommand& c, double fps, const std::string& dir)
   return dir;
 }
 
-// --simulated: the rendered take streamed by in-process Aravis fake cameras (the acquisition code of
-// the studio: streams, frameset assembly) at `fps`; each frameset converted to BGR and handed in on
-// the cameras' delivery thread. Its capture time is its arrival there (the fake cameras' transport
-// is in-process, so that is close to the trigger).
-void StreamThroughCameras(const std::string& take_dir, double fps, double duration, double progress_s,
-                          live::LivePipeline& pipeline, const std::atomic<bool>* stop) {
-  const capture::SessionPlayback play = capture::PlaySession(take_dir);
-  capture::CameraArrayOptions ao;
-  ao.cameras = capture::CameraSpecsFromRig(play.session->rig());
-  ao.profile.pixel_format = capture::PixelFormat::kRGB8;  // lossless: the keyer sees the renders
-  ao.profile.frame_rate = fps;
-  ao.simulated = true;
-  ao.simulation = play.studio;  // prepared: the stream threads only copy
-  std::cout << "live: preparing the fake cameras ..." << std::endl;
-  capture::CameraArray array(ao);
+// The cameras a run films with: the rendered take through the in-process fake cameras (--simulated)
+// or the rig's own cameras (--rig), opened as `hullcap record` opens them, and how their framesets
+// are numbered.
+struct LiveCameras {
+  capture::RigCamerasOptions open;  // after_loss and on_camera_lost are set by the source
+  capture::CameraLostPolicy on_camera_lost = capture::CameraLostPolicy::kContinue;
+  std::string what;     // for the operator: "the fake cameras", "the 4 cameras of the rig rigs/studio4.json"
+  int first_frame = 0;  // the frame number of frameset 0
+  int loop_frames = 0;  // > 0: a take of that many frames shown in a loop (its frame numbers repeat)
+  int FrameOf(std::int64_t seq) const {
+    return first_frame + int(loop_frames > 0 ? seq % loop_frames : seq);
+  }
+};
+
+// What the cameras did: their figures for --stats, and why the take stopped early ("" = it did not).
+struct CamerasOutcome {
+  capture::CaptureStats stats;
+  std::string stopped;
+};
+
+void PrintCameraNotes(const std::string& priority_note, const std::vector<capture::FeatureReport>& configuration) {
+  if (!priority_note.empty()) std::cout << "note: " << priority_note << "\n";
+  for (const capture::FeatureReport& f : configuration)
+    if (!f.note.empty()) std::cout << "note: " << f.Describe() << "\n";
+}
+
+// The cameras streaming through the studio's acquisition code (streams, frameset assembly); each
+// frameset converted to BGR (demosaiced as `hullcap record` does) and handed in on the cameras'
+// delivery thread, only when the pipeline takes it. Its capture time is its arrival there. A lost
+// camera's slots are missing from then on: the keyer flags them and the carver leaves the camera
+// out; with CameraLostPolicy::kStop the run ends there instead.
+CamerasOutcome StreamThroughCameras(const LiveCameras& cams, double duration, double progress_s,
+                                    live::LivePipeline& pipeline, const std::atomic<bool>* stop) {
+  const bool stop_on_loss = cams.on_camera_lost == capture::CameraLostPolicy::kStop;
+  std::atomic<bool> lost{false};
+  capture::RigCamerasOptions o = cams.open;
+  o.after_loss = stop_on_loss ? "the live run stops here" : "the live run continues without it, its frames keyed as missing";
+  o.on_camera_lost = [&lost](const capture::CameraLoss&) { lost = true; };
+  std::cout << "live: opening " << cams.what << " ..." << std::endl;
+  capture::RigCameras rig(o);
+  capture::CameraArray& array = rig.array();
+  PrintCameraNotes(rig.priority_note(), array.configuration());
   const std::vector<capture::CameraSpec>& specs = array.cameras();
   const capture::PixelFormat format = array.pixel_format();
   array.Start([&](const capture::FramesetView& v) {
@@ -158,7 +217,7 @@ void StreamThroughCameras(const std::string& take_dir, double fps, double durati
     pipeline.Push(
         [&] {
           Frameset fs;
-          fs.frame = play.first_frame + int(v.seq % std::max(1, play.frame_count));
+          fs.frame = cams.FrameOf(v.seq);
           fs.cameras.resize(v.frames.size());
           for (std::size_t c = 0; c < v.frames.size(); ++c) {
             const capture::FrameView& f = v.frames[c];
@@ -175,37 +234,45 @@ void StreamThroughCameras(const std::string& take_dir, double fps, double durati
   });
   Progress progress(pipeline, progress_s);
   const auto end = live::LiveClock::now() + Ticks(duration);
-  while (live::LiveClock::now() < end && !(stop && stop->load())) {
+  while (live::LiveClock::now() < end && !(stop && stop->load()) && !(stop_on_loss && lost)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     progress.Tick();
   }
   array.Stop();
   const std::string error = array.sink_error();
   if (!error.empty()) throw std::runtime_error("live: handing framesets to the pipeline failed: " + error);
-  std::cout << "cameras: " << array.Stats().LiveLine() << std::endl;
+  CamerasOutcome out;
+  out.stats = rig.Stats();
+  std::cout << "cameras: " << out.stats.LiveLine() << std::endl;
+  for (const capture::CameraLoss& l : out.stats.lost) std::cout << "  " << l.Sentence() << "\n";
+  if (stop_on_loss && !out.stats.lost.empty()) out.stopped = "live: " + out.stats.lost.front().Sentence() + ".";
+  return out;
 }
 
-// --simulated --record DIR: the same cameras through the studio's recorder, so the raw take is
-// recorded whole (as `hullcap record` writes it) while its framesets, converted to BGR by the
-// recorder's live hook, go through the pipeline. The hook takes the newest frameset: one arriving
-// while it is still busy is skipped for the pipeline (never for the recording) and counted.
-void RecordThroughCameras(const std::string& take_dir, const std::string& record_dir, double fps, double duration,
-                          double progress_s, live::LivePipeline& pipeline, const std::atomic<bool>* stop) {
-  const capture::SessionPlayback play = capture::PlaySession(take_dir);
+// --record DIR: the same cameras through the studio's recorder, so the raw take is recorded whole
+// (as `hullcap record` writes it) while its framesets, converted to BGR by the recorder's live hook,
+// go through the pipeline. The hook takes the newest frameset: one arriving while it is still busy
+// is skipped for the pipeline (never for the recording) and counted.
+CamerasOutcome RecordThroughCameras(const LiveCameras& cams, const std::string& record_dir, double duration,
+                                    double progress_s, live::LivePipeline& pipeline, const std::atomic<bool>* stop) {
   capture::RecordOptions ro;
   ro.out_dir = record_dir;
-  ro.rig = play.session->rig();
-  ro.profile.pixel_format = capture::PixelFormat::kRGB8;
-  ro.profile.frame_rate = fps;
-  ro.simulated = true;
-  ro.simulation = play.studio;
+  ro.rig = cams.open.rig;
+  ro.profile = cams.open.profile;
+  ro.simulated = cams.open.simulated;
+  ro.simulation = cams.open.simulation;
+  ro.priority = cams.open.priority;
+  ro.discovery_timeout_s = cams.open.discovery_timeout_s;
+  ro.camera_lost_timeout_s = cams.open.camera_lost_timeout_s;
+  ro.on_camera_lost = cams.on_camera_lost;
+  ro.notice = cams.open.notice;
   ro.seconds = duration;
-  ro.frame_offset = play.first_frame;
+  ro.frame_offset = cams.first_frame;
   ro.stop = stop;  // a closed window stops the recording cleanly
   Progress progress(pipeline, progress_s);
   ro.live_hook = [&](const capture::LiveFrameset& lf) {
     Frameset fs;
-    fs.frame = play.first_frame + int(lf.seq % std::max(1, play.frame_count));
+    fs.frame = cams.FrameOf(lf.seq);
     fs.cameras.resize(lf.images.size());
     for (std::size_t c = 0; c < lf.images.size(); ++c) {
       fs.cameras[c].image = lf.images[c];
@@ -214,13 +281,17 @@ void RecordThroughCameras(const std::string& take_dir, const std::string& record
     pipeline.Push(std::move(fs), live::LiveClock::now());
     progress.Tick();
   };
-  std::cout << "live: preparing the fake cameras and recording to " << record_dir << " ..." << std::endl;
+  std::cout << "live: opening " << cams.what << " and recording to " << record_dir << " ..." << std::endl;
   const capture::RecordResult r = capture::Record(ro);
+  PrintCameraNotes(r.priority_note, r.configuration);
   std::cout << "  " << r.Summary() << "\n";
   if (r.live_skipped > 0)
     std::cout << "  the pipeline's hand-in was busy for " << r.live_skipped << " of " << (r.live_framesets + r.live_skipped)
               << " framesets (recorded, not handed in)\n";
-  if (!r.ok()) throw InputError("live: the recording '" + record_dir + "' stopped: " + r.message);
+  CamerasOutcome out;
+  out.stats = r.stats;
+  if (!r.ok()) out.stopped = "live: the recording '" + record_dir + "' stopped: " + r.message;
+  return out;
 }
 
 void Run(const LiveCommand& c) {
@@ -240,9 +311,18 @@ void Run(const LiveCommand& c) {
       report::EnsureDisplay();
     }
   }
-  if (c.play.empty() == !c.simulated) throw InputError("live: give one source: --play SESSION or --simulated.");
-  if (!c.record.empty() && !c.simulated)
-    throw InputError("live: --record records the cameras' take; with --play the take is recorded already (use --simulated).");
+  const bool from_rig = !c.simulated && !c.rig_file.empty();  // with --simulated, --rig is the rig rendered
+  const bool from_cameras = c.simulated || from_rig;
+  if (int(!c.play.empty()) + int(c.simulated) + int(from_rig) != 1)
+    throw InputError("live: give one source: --play SESSION, --simulated or --rig RIG (the rig's cameras).");
+  if (!c.record.empty() && !from_cameras)
+    throw InputError("live: --record records the cameras' take; with --play the take is recorded already (use --rig or "
+                     "--simulated).");
+  if (!c.profile.empty() && !from_rig)
+    throw InputError("live: --profile configures the rig's cameras; it goes with --rig RIG (without --simulated).");
+  if (from_rig && c.clean_plate.empty())
+    throw InputError("live: --rig films the rig's cameras; give --clean-plate SESSION, a session filmed with the same rig "
+                     "whose clean_plate/ shows the empty studio.");
   if (!c.record.empty() && std::filesystem::exists(c.record))
     throw InputError("live: the recording folder '" + c.record + "' exists already; choose a new one.");
   if (!std::filesystem::is_regular_file(c.template_path))
@@ -251,8 +331,18 @@ void Run(const LiveCommand& c) {
   if (c.preload < 1) throw InputError("live: --preload must be at least 1 frame.");
   if (c.fps < 0) throw InputError("live: --fps must be 0 (the session's) or more.");
   if (c.sim_frames < 1) throw InputError("live: --sim-frames must be at least 1.");
+  LiveCameras cams;
+  if (!capture::ParseStreamPriority(c.priority, &cams.open.priority))
+    throw InputError("live: --priority must be realtime, high or normal.");
+  if (!capture::ParseCameraLostPolicy(c.on_camera_lost, &cams.on_camera_lost))
+    throw InputError("live: --on-camera-lost must be continue or stop.");
+  if (!(c.camera_lost_after > 0)) throw InputError("live: --camera-lost-after must be more than 0 seconds.");
+  cams.open.camera_lost_timeout_s = c.camera_lost_after;
+  // Told the moment it happens, as `hullcap record` tells it, not only in the figures.
+  cams.open.notice = [](const std::string& m) { std::fprintf(stderr, "WARNING: %s\n", m.c_str()); };
 
-  // A simulated take is rendered first, and then is the session the stages are built from.
+  // The session the stages are built from: the played one, the simulated take (rendered first), or
+  // for the rig's cameras one of the rig alone.
   std::string session_dir = c.play;
   struct RemoveAfter {
     std::string dir;
@@ -270,10 +360,49 @@ void Run(const LiveCommand& c) {
       throw InputError("live: the folder '" + c.sim_out + "' for the simulated take is not empty; choose another --sim-out.");
     }
     session_dir = RenderTake(c, fps, c.sim_out.empty() ? temporary.dir : c.sim_out);
+    const capture::SessionPlayback play = capture::PlaySession(session_dir);
+    cams.open.rig = play.session->rig();
+    cams.open.profile.pixel_format = capture::PixelFormat::kRGB8;  // lossless: the keyer sees the renders
+    cams.open.profile.frame_rate = fps;
+    cams.open.simulated = true;
+    cams.open.simulation = play.studio;  // prepared: the stream threads only copy
+    // The fake cameras' threads share the cores with the stages at their priority; the recorder's
+    // threads ask for real time as `hullcap record`'s do.
+    cams.open.priority = c.record.empty() ? capture::StreamPriority::kNormal : capture::StreamPriority::kRealtime;
+    cams.what = "the fake cameras";
+    cams.first_frame = play.first_frame;
+    cams.loop_frames = std::max(1, play.frame_count);
+  }
+  if (from_rig) {
+    const std::string rig_path = ResolveRigFile(c.rig_file, "--rig");
+    const Rig rig = LoadRig(rig_path);
+    for (const Camera& cam : rig.cameras)
+      if (cam.serial.empty())
+        throw InputError("live: camera " + cam.name + " of the rig " + rig_path + " has no serial; give every camera "
+                         "the serial of its device ('hullcap devices' lists the cameras on the network).");
+    capture::CaptureProfile profile;
+    if (!c.profile.empty()) profile = capture::LoadCaptureProfile(c.profile);
+    if (c.fps > 0) profile.frame_rate = c.fps;
+    if (const std::string e = profile.Check(); !e.empty()) throw InputError("live: the capture profile: " + e);
+    if (const std::string e = profile.CheckAgainstRig(rig); !e.empty()) throw InputError("live: " + e);
+    cams.open.rig = rig;
+    cams.open.profile = profile;
+    cams.what = "the " + std::to_string(rig.CameraCount()) + " cameras of the rig " + rig_path;
+    // The stages are built from a session: here one of the rig alone (no frames on disk), so
+    // carving uses the rig file's calibration.
+    temporary.dir = (std::filesystem::temp_directory_path() / ("hullcap_live_rig_" + std::to_string(::getpid()))).string();
+    std::filesystem::remove_all(temporary.dir);
+    SessionInfo info;
+    info.fps = profile.frame_rate;
+    info.frame_count = 1;
+    const SessionWriter rig_session(temporary.dir, info, rig);
+    session_dir = temporary.dir;
   }
   auto played = std::make_shared<const Session>(Session::Open(session_dir));
   auto plates = c.clean_plate.empty() ? played : std::make_shared<const Session>(Session::Open(c.clean_plate));
-  CheckSameRig(*played, *plates);
+  CheckSameRig(played->rig(), from_rig ? "the rig " + c.rig_file : played->dir(),
+               from_rig ? "the rig" : "the played session", *plates);
+  if (from_rig) CheckCleanPlates(*plates);
   const double fps = c.fps > 0 ? c.fps : played->info().fps;
 
   live::LiveOptions lo;
@@ -307,11 +436,13 @@ void Run(const LiveCommand& c) {
   auto track = std::make_shared<const TrackStage>(played, c.template_path, track_options, StageIo::kMemory);
 
   std::vector<Frameset> frames;
-  if (!c.simulated) {
+  if (!from_cameras) {
     std::cout << "live: reading up to " << c.preload << " frames of " << played->dir() << " into memory ..." << std::endl;
     frames = live::PreloadFramesets(*played, c.preload);
   }
-  std::cout << "live: " << (c.simulated ? "streaming the take through the fake cameras" : "playing the frames in a loop")
+  std::cout << "live: "
+            << (c.simulated ? "streaming the take through the fake cameras"
+                            : from_rig ? "filming with the rig's cameras" : "playing the frames in a loop")
             << " at " << fps << " fps for " << c.duration << " s, " << played->rig().cameras.size() << " cameras, "
             << c.voxel * 100 << " cm voxels, "
             << (lo.when_full == live::WhenFull::kDrop ? "dropping framesets when behind" : "waiting when behind")
@@ -357,11 +488,12 @@ void Run(const LiveCommand& c) {
     if (window) window->Offer(app::MakeLiveViewFrame(f, kinematics));
   };
   live::LivePipeline pipeline(key, carve, track, lo, on_frame);
+  CamerasOutcome cameras_did;
   const auto run_source = [&](const std::atomic<bool>* stop) {
-    if (c.simulated && !c.record.empty()) {
-      RecordThroughCameras(session_dir, c.record, fps, c.duration, c.progress, pipeline, stop);
-    } else if (c.simulated) {
-      StreamThroughCameras(session_dir, fps, c.duration, c.progress, pipeline, stop);
+    if (from_cameras && !c.record.empty()) {
+      cameras_did = RecordThroughCameras(cams, c.record, c.duration, c.progress, pipeline, stop);
+    } else if (from_cameras) {
+      cameras_did = StreamThroughCameras(cams, c.duration, c.progress, pipeline, stop);
     } else {
       Progress progress(pipeline, c.progress);
       live::PlayFramesets(frames, fps, c.duration, pipeline, [&progress] { progress.Tick(); }, stop);
@@ -423,9 +555,17 @@ void Run(const LiveCommand& c) {
   }
   if (*warnings > 10) std::cout << "keyer warnings: " << *warnings << std::endl;
   if (!c.stats.empty()) {
-    WriteFileAtomically(c.stats, r.ToJson());
+    nlohmann::json j = nlohmann::json::parse(r.ToJson());
+    if (from_cameras) {
+      // The cameras' own figures (as a recording's stats.json has them) and the cameras lost.
+      j["capture"] = nlohmann::json::parse(cameras_did.stats.ToJson());
+      j["cameras_lost"] = cameras_did.stats.lost.size();
+    }
+    WriteFileAtomically(c.stats, j.dump(2) + "\n");
     std::cout << "wrote " << c.stats << std::endl;
   }
+  // The figures of what ran are out; the run still failed the operator.
+  if (!cameras_did.stopped.empty()) throw InputError(cameras_did.stopped);
 }
 
 void AddLiveCommand(CLI::App& app) {
@@ -440,16 +580,29 @@ void AddLiveCommand(CLI::App& app) {
   cmd->add_flag("--simulated", c->simulated,
                 "Render a short simulated take first (gestures, no ground truth), then stream it through in-process "
                 "Aravis fake cameras, as the studio's cameras would deliver it");
-  cmd->add_option("--rig", c->rig_file, "--simulated: the rig to render with (file or preset; default the 16-camera 640x480 ring)");
+  cmd->add_option("--rig", c->rig_file,
+                  "The rig's cameras (by serial) as the source, as 'hullcap record --rig' opens them (file or preset); "
+                  "with --simulated: the rig to render with (default the 16-camera 640x480 ring)");
+  cmd->add_option("--profile", c->profile, "--rig: capture profile JSON (pixel format, exposure, trigger, ...)");
+  cmd->add_option("--priority", c->priority, "--rig: stream thread priority: realtime, high or normal")
+      ->capture_default_str();
+  cmd->add_option("--on-camera-lost", c->on_camera_lost,
+                  "When a camera stops delivering mid-run: continue (without it, its frames keyed as missing) or stop")
+      ->capture_default_str();
+  cmd->add_option("--camera-lost-after", c->camera_lost_after,
+                  "Seconds of silence (while the other cameras deliver) after which a camera is lost")
+      ->capture_default_str();
   cmd->add_option("--sim-frames", c->sim_frames, "--simulated: frames rendered and looped by the cameras")
       ->capture_default_str();
   cmd->add_option("--sim-out", c->sim_out, "--simulated: keep the rendered take in this (new) folder");
   cmd->add_option("--template", c->template_path, "Body template file (from 'hullcap scan')")->required();
   cmd->add_option("--clean-plate", c->clean_plate,
-                  "Session whose clean_plate/ builds the keyer models (default: the played session's own)");
+                  "Session whose clean_plate/ builds the keyer models (default: the played session's own; --rig: a "
+                  "session filmed with the same rig, required)");
   cmd->add_option("--voxel", c->voxel, "Voxel edge in metres")->capture_default_str();
   cmd->add_option("--duration", c->duration, "Seconds to run the source for")->capture_default_str();
-  cmd->add_option("--fps", c->fps, "Frame rate of the playback (default: the session's; --simulated: 30)");
+  cmd->add_option("--fps", c->fps,
+                  "Frame rate of the playback (default: the session's; --simulated: 30; --rig: overrides the profile's)");
   cmd->add_option("--preload", c->preload, "Frames of the played session read into memory and looped (16 cameras 640x480: about 15 MB a frame)")
       ->capture_default_str();
   cmd->add_option("--queue", c->queue,
@@ -465,7 +618,7 @@ void AddLiveCommand(CLI::App& app) {
                 "Rank every root start on every frame (slower; by default the last good pose's root is tried first)");
   cmd->add_option("--stats", c->stats, "Write the figures as JSON to this file (docs/live.md)");
   cmd->add_option("--record", c->record,
-                  "--simulated: also record the raw take into this (new) recording folder, as 'hullcap record' does");
+                  "--rig, --simulated: also record the raw take into this (new) recording folder, as 'hullcap record' does");
   cmd->add_flag("--stream", c->stream, "Send every pose as a skeleton stream to 127.0.0.1:14747 (docs/streaming.md)");
   cmd->add_option("--stream-to", c->stream_to, "Send the skeleton stream to HOST:PORT (implies --stream)");
   cmd->add_option("--osc-to", c->osc_to,

@@ -25,3 +25,10 @@ hullcap_add_test(live_window_test SOURCES live_window_test.cpp window_closer.cpp
   LABELS live TIMEOUT 300)
 target_compile_definitions(live_window_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
 add_dependencies(live_window_test hullcap)
+# `hullcap live --rig` from GigE Vision cameras: fake camera processes on loopback in a private
+# network namespace, labelled and locked as the GigE capture tests are.
+hullcap_add_test(live_rig_test SOURCES live_rig_test.cpp ../capture/namespace_runner.cpp ../studio_app/command_run.cpp
+  DEPS hullcap_live_take hullcap_capture hullcap_rigs nlohmann_json::nlohmann_json opencv_core
+  TIMEOUT 300 LABELS capture RESOURCE_LOCK camera_streaming)
+target_compile_definitions(live_rig_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
+add_dependencies(live_rig_test hullcap)
