@@ -94,8 +94,12 @@ double ResidualRms(const std::vector<Eigen::Matrix3d>& D, const std::vector<V3>&
 }
 
 // Least squares for c with undetermined directions held at c0; returns the count of determined ones.
+// A direction is determined when the trial's information along it is at least `share` of the largest
+// and the solution's standard error along it (the residual's spread over the square root of that
+// information) is at most `max_se` metres: a noisy trial that turns a joint little in some direction
+// would otherwise move the centre there by its noise.
 int SolveCentre(const std::vector<Eigen::Matrix3d>& D, const std::vector<V3>& e, const std::vector<int>& use,
-                const V3& c0, double share, V3* c) {
+                const V3& c0, double share, double max_se, V3* c) {
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
   V3 g = V3::Zero();
   for (int t : use) {
@@ -104,19 +108,28 @@ int SolveCentre(const std::vector<Eigen::Matrix3d>& D, const std::vector<V3>& e,
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(A);
   const double top = std::max(1e-12, eig.eigenvalues().maxCoeff());
-  int determined = 0;
-  *c = V3::Zero();
-  for (int k = 0; k < 3; ++k) {
-    const V3 v = eig.eigenvectors().col(k);
-    const double lambda = eig.eigenvalues()(k);
-    if (lambda > share * top) {
-      *c += v * (v.dot(g) / lambda);
-      ++determined;
-    } else {
-      *c += v * v.dot(c0);
+  bool keep[3];
+  for (int k = 0; k < 3; ++k) keep[k] = eig.eigenvalues()(k) > share * top;
+  auto solve = [&] {
+    V3 x = V3::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const V3 v = eig.eigenvectors().col(k);
+      x += keep[k] ? V3(v * (v.dot(g) / eig.eigenvalues()(k))) : V3(v * v.dot(c0));
     }
-  }
-  return determined;
+    return x;
+  };
+  *c = solve();
+  int determined = int(keep[0]) + int(keep[1]) + int(keep[2]);
+  if (determined == 0) return 0;
+  double sum = 0;
+  for (int t : use) sum += (D[std::size_t(t)] * *c + e[std::size_t(t)]).squaredNorm();
+  const double sigma = std::sqrt(sum / std::max(1.0, 3.0 * double(use.size()) - double(determined)));
+  bool dropped = false;
+  for (int k = 0; k < 3; ++k)
+    if (keep[k] && sigma / std::sqrt(eig.eigenvalues()(k)) > max_se) keep[k] = false, dropped = true;
+  if (!dropped) return determined;
+  *c = solve();
+  return int(keep[0]) + int(keep[1]) + int(keep[2]);
 }
 
 std::string Cm(double m) {
@@ -133,6 +146,7 @@ std::string FunctionalJointOptions::Check() const {
   if (!(label_distance > 0)) return "label_distance must be positive.";
   if (!(min_range_deg >= 0 && min_range_deg < 180)) return "min_range_deg must be in [0, 180).";
   if (!(determined_share > 0 && determined_share < 1)) return "determined_share must be in (0, 1).";
+  if (!(max_standard_error > 0)) return "max_standard_error must be positive.";
   if (!(max_move > 0)) return "max_move must be positive.";
   if (!(min_segment_inliers >= 0 && min_segment_inliers <= 1)) return "min_segment_inliers must be in [0, 1].";
   if (min_frames < 2) return "min_frames must be at least 2.";
@@ -230,7 +244,7 @@ FunctionalJointResult RefineJointCentres(const BodyTemplate& seed, const std::ve
       fj.note = b;
     } else {
       V3 c;
-      fj.determined_axes = SolveCentre(D, e, use, fj.before, o.determined_share, &c);
+      fj.determined_axes = SolveCentre(D, e, use, fj.before, o.determined_share, o.max_standard_error, &c);
       // Once more without the frames the first solution explains worst (a segment's fit gone astray).
       std::vector<double> r;
       for (int t : use) r.push_back((D[std::size_t(t)] * c + e[std::size_t(t)]).norm());
@@ -242,9 +256,19 @@ FunctionalJointResult RefineJointCentres(const BodyTemplate& seed, const std::ve
         if (r[k] <= limit) kept.push_back(use[k]);
       if (int(kept.size()) >= o.min_frames) {
         use = kept;
-        fj.determined_axes = SolveCentre(D, e, use, fj.before, o.determined_share, &c);
+        fj.determined_axes = SolveCentre(D, e, use, fj.before, o.determined_share, o.max_standard_error, &c);
         fj.frames = int(use.size());
         fj.rms_before = ResidualRms(D, e, use, fj.before);
+      }
+      // A hip's position across the body stays the scan's (measured from the pelvis in 3D): a trial's
+      // leg swings are mostly forwards and back, which fix a hip centre only in the sagittal plane,
+      // and in its abduction the inner thigh's hull merges with the other leg's and the pelvis's, so
+      // the functional centre drifts, mostly outwards (0.5-2 cm across the body on the bodies this
+      // was chosen on, where the scan's was nearer to the truth for three hips of four).
+      if (o.hip_width_from_scan && (jj == J::kLeftUpLeg || jj == J::kRightUpLeg)) {
+        const V3 across = seed.up.cross(seed.forward).normalized();
+        c -= across * across.dot(c - fj.before);
+        fj.determined_axes = std::min(fj.determined_axes, 2);
       }
       fj.rms_after = ResidualRms(D, e, use, c);
       const double dist = (c - fj.before).norm();

@@ -73,6 +73,48 @@ TEST(FunctionalJoints, MisplacedJointsMoveTowardsTheTruth) {
   EXPECT_GE(r.inlier_after, r.inlier_before - 0.01);
 }
 
+// A hip's position across the body is the scan's: the trial moves it up, down, forwards and back only
+// (and may move it across when told to); a standard error allowed below what the trial can reach
+// leaves every joint where it was.
+TEST(FunctionalJoints, HipsKeepTheScansWidthAndNoisyDirectionsAreHeld) {
+  const sim::Performer performer{sim::PerformerOptions{}};
+  const testing::TrueScan scan = testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0));
+  const SurfaceCloud surface = ExtractSurface(scan.hull);
+  const TemplateBuildResult built = BuildTemplateFromScan(scan.hull, surface.points, surface.normals);
+  ASSERT_TRUE(built.ok()) << built.reason;
+  const Eigen::Vector3d across = built.body_template.up.cross(built.body_template.forward).normalized();
+  const BodyTemplate seed = WithMovedJoints(built.body_template, {{J::kLeftUpLeg, 0.02 * across + Eigen::Vector3d(0, 0, 0.025)}});
+  const std::vector<TrialFrame> trial = Trial(performer, 20, 9);
+  const int hip = int(J::kLeftUpLeg);
+  const Eigen::Vector3d truth = scan.truth.joint_position[int(testing::SimSegmentOf(hip))];
+  const Eigen::Vector3d before = seed.model.joint(hip).origin;
+
+  const FunctionalJointResult r = RefineJointCentres(seed, trial);
+  const Eigen::Vector3d after = r.body_template.model.joint(hip).origin;
+  EXPECT_NEAR(across.dot(after), across.dot(before), 1e-9);  // across the body: the scan's
+  auto along = [&](const Eigen::Vector3d& e) { return (e - across * across.dot(e)).norm(); };
+  EXPECT_LT(along(after - truth), 0.5 * along(before - truth));  // the rest: towards the truth
+  EXPECT_LT(along(after - truth), 0.015);
+
+  FunctionalJointOptions free_hips;
+  free_hips.hip_width_from_scan = false;
+  const FunctionalJointResult f = RefineJointCentres(seed, trial, free_hips);
+  EXPECT_GT(std::abs(across.dot(f.body_template.model.joint(hip).origin - before)), 0.002);
+
+  FunctionalJointOptions exacting;
+  exacting.max_standard_error = 1e-6;  // metres: no trial fixes a centre that well
+  const FunctionalJointResult held = RefineJointCentres(seed, trial, exacting);
+  for (const FunctionalJoint& j : held.joints) {
+    EXPECT_FALSE(j.moved) << j.name;
+    EXPECT_EQ(j.determined_axes, 0) << j.name;
+  }
+  for (int j = 0; j < kHumanoidJointCount; ++j)
+    EXPECT_EQ(held.body_template.model.joint(j).origin, seed.model.joint(j).origin) << j;
+  FunctionalJointOptions bad;
+  bad.max_standard_error = 0;
+  EXPECT_NE(bad.Check().find("max_standard_error"), std::string::npos);
+}
+
 TEST(FunctionalJoints, StillTrialKeepsTheTemplate) {
   const sim::Performer performer{sim::PerformerOptions{}};
   const testing::TrueScan scan = testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0));
