@@ -270,6 +270,13 @@ FunctionalJointResult RefineJointCentres(const BodyTemplate& seed, const std::ve
         c -= across * across.dot(c - fj.before);
         fj.determined_axes = std::min(fj.determined_axes, 2);
       }
+      // A hinge (elbow, knee) turns about one axis, which says nothing of where along that axis its
+      // centre is: what a trial shows there is the twist of the segments' fits, not the joint.
+      if (o.hinge_axis_from_scan && km.DofCount(j) == 1) {
+        const V3 axis = km.world_from_fixed_neutral(j).linear().col(km.axes(j)[0] - 'X');
+        c -= axis * axis.dot(c - fj.before);
+        fj.determined_axes = std::min(fj.determined_axes, 2);
+      }
       fj.rms_after = ResidualRms(D, e, use, c);
       const double dist = (c - fj.before).norm();
       if (fj.determined_axes == 0) {

@@ -44,6 +44,7 @@ struct FunctionalJointOptions {
   double max_standard_error = 0.005;  // metres: so do directions the trial fixes less well than this (the fit's standard error)
   double max_move = 0.08;           // metres: a centre that would move farther is kept (and said so)
   bool hip_width_from_scan = true;  // the hips keep the scan's position across the body (the trial sets the rest)
+  bool hinge_axis_from_scan = true; // one-axis hinges (elbows, knees) keep the scan's position along their axis
   double min_segment_inliers = 0.6; // a segment's free fit matching less than this of its samples is not used in that frame
   int min_frames = 8;               // frames a joint needs (fitted, both segments' free fits usable)
   std::string Check() const;        // empty when valid, else a sentence naming the field

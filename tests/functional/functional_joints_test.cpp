@@ -74,9 +74,9 @@ TEST(FunctionalJoints, MisplacedJointsMoveTowardsTheTruth) {
 }
 
 // A hip's position across the body is the scan's: the trial moves it up, down, forwards and back only
-// (and may move it across when told to); a standard error allowed below what the trial can reach
-// leaves every joint where it was.
-TEST(FunctionalJoints, HipsKeepTheScansWidthAndNoisyDirectionsAreHeld) {
+// (and may move it across when told to); elbows and knees keep their place along the hinge's axis; a
+// standard error allowed below what the trial can reach leaves every joint where it was.
+TEST(FunctionalJoints, HipsKeepTheScansWidthHingesTheirAxisAndNoisyDirectionsAreHeld) {
   const sim::Performer performer{sim::PerformerOptions{}};
   const testing::TrueScan scan = testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0));
   const SurfaceCloud surface = ExtractSurface(scan.hull);
@@ -95,6 +95,15 @@ TEST(FunctionalJoints, HipsKeepTheScansWidthAndNoisyDirectionsAreHeld) {
   auto along = [&](const Eigen::Vector3d& e) { return (e - across * across.dot(e)).norm(); };
   EXPECT_LT(along(after - truth), 0.5 * along(before - truth));  // the rest: towards the truth
   EXPECT_LT(along(after - truth), 0.015);
+
+  // Elbows and knees move only across their hinge's axis.
+  for (J j : {J::kLeftForeArm, J::kRightForeArm, J::kLeftLeg, J::kRightLeg}) {
+    const KinematicModel& km = seed.model;
+    ASSERT_EQ(km.DofCount(int(j)), 1) << HumanoidJointName(j);
+    const Eigen::Vector3d axis = km.world_from_fixed_neutral(int(j)).linear().col(km.axes(int(j))[0] - 'X');
+    EXPECT_NEAR(axis.dot(r.body_template.model.joint(int(j)).origin - km.joint(int(j)).origin), 0.0, 1e-9)
+        << HumanoidJointName(j);
+  }
 
   FunctionalJointOptions free_hips;
   free_hips.hip_width_from_scan = false;
