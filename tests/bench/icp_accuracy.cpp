@@ -240,6 +240,37 @@ double WorstTarget(const TrackingAccuracy& acc) {
   return worst;
 }
 
+// The templates' joint centres against the scan's true ones (the scan pose, world), per joint: the
+// template's own error, before any tracking.
+void PrintTemplateErrors(const std::vector<std::string>& names, const std::vector<const KinematicModel*>& models,
+                         const std::map<std::string, Eigen::Vector3d>& truth) {
+  if (models.empty() || truth.empty()) return;
+  std::printf("\n### the templates' joint centres against the scan's truth (cm)\n\n| joint |");
+  for (const std::string& n : names) std::printf(" %s |", n.c_str());
+  std::printf("\n|---|");
+  for (std::size_t k = 0; k < names.size(); ++k) std::printf("---|");
+  std::printf("\n");
+  std::vector<double> sum(models.size(), 0), worst(models.size(), 0);
+  int rows = 0;
+  for (int j = 0; j < models[0]->JointCount(); ++j) {
+    const auto it = truth.find(models[0]->name(j));
+    if (it == truth.end()) continue;
+    std::printf("| %s |", it->first.c_str());
+    for (std::size_t k = 0; k < models.size(); ++k) {
+      const int i = models[k]->Find(it->first);
+      const double cm = i < 0 ? -1.0 : 100 * (models[k]->joint(i).origin - it->second).norm();
+      std::printf(" %.2f |", cm);
+      sum[k] += cm;
+      worst[k] = std::max(worst[k], cm);
+    }
+    std::printf("\n");
+    ++rows;
+  }
+  std::printf("| mean / worst |");
+  for (std::size_t k = 0; k < models.size(); ++k) std::printf(" %.2f / %.2f |", sum[k] / std::max(1, rows), worst[k]);
+  std::printf("\n");
+}
+
 void PrintTable(const std::string& motion, const std::vector<Run>& runs) {
   std::printf("\n### %s\n\n| segment |", motion.c_str());
   for (const Run& r : runs) std::printf(" %s |", r.method.c_str());
@@ -426,6 +457,12 @@ int main(int argc, char** argv) {
                                                          : "template of " + folder);
     }
     const IcpModel* built = builts.empty() ? nullptr : builts.front().get();
+    {
+      const TruthJoints scan_truth = LoadTruthJoints((fs::path(scan) / "ground_truth" / "joints.csv").string());
+      std::vector<const KinematicModel*> models;
+      for (const auto& b : builts) models.push_back(&b->kinematics());
+      if (scan_truth.count(scan_frame)) PrintTemplateErrors(built_names, models, scan_truth.at(scan_frame));
+    }
 
     std::map<std::string, std::vector<double>> required;  // segment label -> per-motion RMSE (GT template)
     std::vector<SummaryRow> summary;
