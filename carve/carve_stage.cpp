@@ -56,6 +56,11 @@ std::map<std::pair<std::string, int>, std::string> ReadKeyingFlags(const std::st
   return flags;
 }
 
+// One camera's entry of a frame in KeyingPerFrame.
+std::string KeyingEntry(const std::string& camera, const std::string& flags_json, const std::string& warning) {
+  return camera + ":" + flags_json + ":" + warning + "\n";
+}
+
 // Per frame, what keying.json says about it (every camera's flags and warning), so that a frame is
 // carved again when its keying changed, not whenever keying.json was rewritten (every run of
 // `hullcap key` rewrites it). A file that is missing or not JSON enters as a whole.
@@ -68,8 +73,8 @@ std::map<int, std::string> KeyingPerFrame(const std::string& text, std::string* 
     for (const auto& cam : j.at("cameras")) {
       const std::string name = cam.value("name", "");
       for (const auto& f : cam.at("frames"))
-        per_frame[f.at("frame").get<int>()] += name + ":" + f.value("flags", nlohmann::json::array()).dump() + ":" +
-                                               f.value("warning", "") + "\n";
+        per_frame[f.at("frame").get<int>()] +=
+            KeyingEntry(name, f.value("flags", nlohmann::json::array()).dump(), f.value("warning", ""));
     }
   } catch (const std::exception&) {
     per_frame.clear();
@@ -136,7 +141,35 @@ FrameInputs CarveStage::Inputs(int frame) const {
   return in;
 }
 
+FrameInputs CarveStage::Inputs(int frame, const std::vector<KeyerVerdict>& keying) const {
+  std::string entries;
+  for (const KeyerVerdict& k : keying)
+    entries += KeyingEntry(k.camera, nlohmann::json(FlagNames(k.flags)).dump(), k.warning);
+  FrameInputs in = Inputs(frame);
+  for (FrameInputs::Item& item : in.items)
+    if (!item.file && item.name == "keying") item.value = entries.empty() ? std::string("none") : entries;
+  return in;
+}
+
 SilhouetteSet CarveStage::ReadSilhouettes(int frame) const {
+  return ReadSilhouettesFlagged(frame, [&](const std::string& camera) {
+    const auto flag = keyer_flags_.find({camera, frame});
+    return flag == keyer_flags_.end() ? std::string() : flag->second;
+  });
+}
+
+SilhouetteSet CarveStage::ReadSilhouettes(int frame, const std::vector<KeyerVerdict>& keying) const {
+  std::map<std::string, std::string> reasons;
+  for (const KeyerVerdict& k : keying)
+    if (std::string why = KeyerFlagReason(k.flags, k.warning); !why.empty()) reasons[k.camera] = std::move(why);
+  return ReadSilhouettesFlagged(frame, [&](const std::string& camera) {
+    const auto r = reasons.find(camera);
+    return r == reasons.end() ? std::string() : r->second;
+  });
+}
+
+SilhouetteSet CarveStage::ReadSilhouettesFlagged(int frame,
+                                                 const std::function<std::string(const std::string&)>& reason) const {
   const Rig& rig = session_->rig();
   const int n = rig.CameraCount();
   SilhouetteSet s;
@@ -146,11 +179,8 @@ SilhouetteSet CarveStage::ReadSilhouettes(int frame) const {
   tbb::parallel_for(0, n, [&](int c) {
     const Camera& cam = rig.cameras[std::size_t(c)];
     std::string& why = s.unknown[std::size_t(c)];
-    const auto flag = keyer_flags_.find({cam.name, frame});
-    if (flag != keyer_flags_.end()) {
-      why = flag->second;
-      return;
-    }
+    why = reason(cam.name);
+    if (!why.empty()) return;
     const std::string path = SilhouettePath(c, frame);
     if (!fs::exists(path)) {
       why = "missing";
@@ -221,13 +251,19 @@ FrameOutcome CarveStage::Run(int frame) const {
 
 FrameOutcome CarveStage::RunFrame(int frame, FrameCarveRecord* kept) const {
   if (io_ != StageIo::kFiles) throw InputError("the carve stage was built for frames in memory; it writes no files");
-  const SilhouetteSet silhouettes = ReadSilhouettes(frame);
+  return RunOn(ReadSilhouettes(frame), kept);
+}
+
+FrameOutcome CarveStage::RunOn(const SilhouetteSet& silhouettes, FrameCarveRecord* kept, SurfaceCloud* surface) const {
+  if (io_ != StageIo::kFiles) throw InputError("the carve stage was built for frames in memory; it writes no files");
+  const int frame = silhouettes.frame;
   std::optional<OccupancyGrid> truth;
   if (const std::string t = TruthPath(frame); fs::exists(t)) truth = LoadOccupancy(t);
   FrameCarveRecord rec = Carve(silhouettes, truth ? &*truth : nullptr);
   FrameOutcome outcome;
   for (const std::string& f : WriteHull(&rec)) outcome.outputs.push_back(OutputPath(session_->dir(), f));
   outcome.record_json = FrameCarveRecordJson(rec);
+  if (surface) *surface = std::move(rec.result.surface);
   ReleaseHull(&rec);
   if (rec.flagged) {
     outcome.status = FrameStatus::kFlagged;

@@ -13,6 +13,8 @@
 #include "session/occupancy_io.h"
 #include "session/silhouette_set.h"
 
+#include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -40,6 +42,21 @@ class CarveStage final : public FrameStage {
   // bulk of the record (occupancy, surface, mesh), keeping its figures.
   std::vector<std::string> WriteHull(FrameCarveRecord* record) const;
 
+  // Chained after the key stage in one run (hullcap batch), before the keyer has written keying.json:
+  // one camera's keying of a frame, as keying.json will hold it, stands in for the file's.
+  struct KeyerVerdict {
+    std::string camera;
+    std::uint32_t flags = 0;  // SilhouetteFlag bits
+    std::string warning;
+  };
+  // Inputs(frame) and ReadSilhouettes(frame) with the frame's keying given (every keyed camera, in
+  // keying.json's order) instead of keying.json's as read when the stage was built.
+  FrameInputs Inputs(int frame, const std::vector<KeyerVerdict>& keying) const;
+  SilhouetteSet ReadSilhouettes(int frame, const std::vector<KeyerVerdict>& keying) const;
+  // Run(frame) on silhouettes already in memory: the hull carved, its files written and the outcome,
+  // the record (hull released) in *kept and, when given, the surface moved into *surface.
+  FrameOutcome RunOn(const SilhouetteSet& silhouettes, FrameCarveRecord* kept, SurfaceCloud* surface = nullptr) const;
+
   // FrameStage
   std::string name() const override { return "carve"; }
   const std::vector<int>& frames() const override { return frames_; }
@@ -65,6 +82,8 @@ class CarveStage final : public FrameStage {
   // The files a frame reads: Inputs() lists them and ReadSilhouettes/Carve read them.
   std::string SilhouettePath(int camera, int frame) const;
   std::string TruthPath(int frame) const;
+  // The silhouettes from silhouettes/; reason(camera) is the keyer's verdict ("" = usable).
+  SilhouetteSet ReadSilhouettesFlagged(int frame, const std::function<std::string(const std::string&)>& reason) const;
 
   std::shared_ptr<const Session> session_;
   SessionCarveOptions options_;

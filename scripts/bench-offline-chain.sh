@@ -6,7 +6,9 @@
 # build or two side by side: rounds alternate old, new, old, new, ... on fresh copies of the session,
 # so both see the same machine load. The chain's frames/s counts the whole commands (the keyer
 # models built once per session included); "per frame" leaves out each command's fixed start-up,
-# measured as the same command over the session's first frame only (--count 1).
+# measured as the same command over the session's first frame only (--count 1). Then the same work as
+# one command, `hullcap batch S --stages key,carve,track --template T` (the stages chained frame by
+# frame in memory), timed the same way, side by side with the three commands.
 #
 #   bash scripts/bench-offline-chain.sh SESSION TEMPLATE HULLCAP [OTHER_HULLCAP]
 #
@@ -41,6 +43,26 @@ fresh() {
   done
 }
 
+# timed BUILD_INDEX LABEL STAGE LOG COMMAND...: runs it, appends "build label stage wall cpu".
+timed() {
+  local b=$1 label=$2 stage=$3 log=$4
+  shift 4
+  /usr/bin/time -f "%e %U %S" -o "$WORK/time.txt" "$@" > "$log" 2>&1 || {
+    echo "$* failed (output in $log)" >&2
+    exit 2
+  }
+  read -r wall user sys < <(tail -n 1 "$WORK/time.txt")
+  echo "$b $label $stage $wall $(python3 -c "print(float('$user') + float('$sys'))")" >> "$WORK/results.txt"
+}
+
+# run_batch BUILD_INDEX LABEL SESSION_COPY EXTRA...: the chained batch; appends a "batch" line.
+run_batch() {
+  local b=$1 label=$2 s=$3
+  shift 3
+  timed "$b" "$label" batch "$WORK/$label-batch.log" "${BUILDS[$b]}" batch "$s" --stages key,carve,track \
+    --template "$TEMPLATE" --quiet "$@"
+}
+
 # run BUILD_INDEX LABEL SESSION_COPY EXTRA...: the three commands; appends "label stage wall cpu" lines.
 run_chain() {
   local b=$1 label=$2 s=$3
@@ -53,12 +75,7 @@ run_chain() {
       carve) args=(carve "$s") ;;
       track) args=(track "$s" --template "$TEMPLATE" --quiet) ;;
     esac
-    /usr/bin/time -f "%e %U %S" -o "$WORK/time.txt" "$hc" "${args[@]}" "$@" > "$WORK/$label-$stage.log" 2>&1 || {
-      echo "$hc ${args[*]} $* failed (output in $WORK/$label-$stage.log)" >&2
-      exit 2
-    }
-    read -r wall user sys < <(tail -n 1 "$WORK/time.txt")
-    echo "$b $label $stage $wall $(python3 -c "print(float('$user') + float('$sys'))")" >> "$WORK/results.txt"
+    timed "$b" "$label" "$stage" "$WORK/$label-$stage.log" "$hc" "${args[@]}" "$@"
   done
 }
 
@@ -70,6 +87,10 @@ for r in $(seq 1 "$ROUNDS"); do
     run_chain "$b" "all" "$WORK/s"
     fresh "$WORK/s"
     run_chain "$b" "one" "$WORK/s" --count 1
+    fresh "$WORK/s"
+    run_batch "$b" "all" "$WORK/s"
+    fresh "$WORK/s"
+    run_batch "$b" "one" "$WORK/s" --key-count 1 --carve-count 1 --track-count 1
   done
 done
 echo "load $(cut -d' ' -f1-3 /proc/loadavg) at the end"
@@ -93,5 +114,11 @@ for b, hc in enumerate(builds):
     pw, pc = (tw - ow) / max(frames - 1, 1), (tc - oc) / max(frames - 1, 1)
     print(f"  {'chain':26s} {tw:8.2f} {tc:8.2f} {frames / tw:9.2f} {1000 * pw:19.1f} {1000 * pc:8.1f}"
           f"   (start-up of the 3 commands: {ow:.2f} s wall, {oc:.2f} s cpu)")
+    bw, bc = med(b, "all", "batch", 3), med(b, "all", "batch", 4)
+    bw1, bc1 = med(b, "one", "batch", 3), med(b, "one", "batch", 4)
+    pw, pc = (bw - bw1) / max(frames - 1, 1), (bc - bc1) / max(frames - 1, 1)
+    print(f"  {'batch key,carve,track':26s} {bw:8.2f} {bc:8.2f} {frames / bw:9.2f} {1000 * pw:19.1f} {1000 * pc:8.1f}"
+          f"   (start-up: {bw1:.2f} s wall, {bc1:.2f} s cpu; chained batch / 3 commands: wall {bw / tw:.2f}, "
+          f"frames/s {tw / bw:.2f}x)")
 PY
 [ "${KEEP:-0}" = 1 ] || rm -rf "$WORK"

@@ -1,15 +1,19 @@
 // hullcap batch SESSION...: runs per-frame stages over several sessions with the frame runner
 // (docs/distributed.md). Under `mpirun` / `srun` the frames of all sessions are pooled and spread over
-// the ranks; alone it runs them in this process. Frames already done (valid for the current inputs
+// the ranks, stage after stage; alone it runs them in this process, consecutive key, carve and track
+// chained frame by frame in memory (stage_chain.h). Frames already done (valid for the current inputs
 // and options) are skipped, so a stopped batch is finished by running the same command again.
 #include "studio_app/commands.h"
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
+#include "studio_app/distributed/chain_runner.h"
 #include "studio_app/distributed/frame_runner.h"
 #include "studio_app/distributed/run_options_cli.h"
+#include "studio_app/distributed/shared_work.h"
 #include "studio_app/distributed/stage_task.h"
+#include "studio_app/stage_chain.h"
 #include "studio_app/stage_registry.h"
 
 #include <cstdio>
@@ -29,10 +33,21 @@ struct BatchArgs {
   std::vector<std::string> stages{"digest"};
   std::string stats_file;
   bool quiet = false;
+  bool no_chain = false;
   distributed::RunFlags run;
   // Every registered stage's options (stage_registry.h), by stage name.
   std::map<std::string, std::shared_ptr<StageCommand>> stage_cli;
 };
+
+// Each stage built for every session, in session order.
+BuiltStage Build(const BatchArgs& a, const std::string& stage, const std::vector<std::shared_ptr<const Session>>& sessions,
+                 const distributed::RunOptions& ro) {
+  BuiltStage b;
+  b.name = stage;
+  b.sessions = sessions;
+  for (const auto& s : sessions) b.per_session.push_back(a.stage_cli.at(stage)->Make(s, ro, nullptr));
+  return b;
+}
 
 void RunBatch(const BatchArgs& a) {
   distributed::RunOptions ro = distributed::ApplyRunFlags(a.run);
@@ -45,28 +60,61 @@ void RunBatch(const BatchArgs& a) {
 
   std::vector<std::shared_ptr<const Session>> sessions;
   for (const std::string& dir : a.sessions) sessions.push_back(std::make_shared<const Session>(Session::Open(dir)));
+  // Under MPI the frames of each stage are spread over the ranks, stage after stage.
+  const bool chain = !a.no_chain && !distributed::UsesMpi(ro) && !distributed::DetectLaunch().under_mpi;
+  const char* plural = sessions.size() == 1 ? "" : "s";
 
   std::ostringstream stats;
   bool complete = true;
-  // Stage after stage (a stage reads what the one before wrote); the frames of all sessions in one run.
-  for (const std::string& stage : a.stages) {
-    std::vector<distributed::TaskFrames> tasks;
-    for (const auto& s : sessions)
-      tasks.push_back(distributed::StageTaskFrames(a.stage_cli.at(stage)->Make(s, ro, nullptr)));
-    if (coordinator && !a.quiet) {
-      std::printf("batch: %s over %zu session%s\n", stage.c_str(), sessions.size(), sessions.size() == 1 ? "" : "s");
-      std::fflush(stdout);
-    }
-    const distributed::RunSummary r = distributed::RunFrameTasks(tasks, ro);
+  const auto print = [&](const distributed::RunSummary& r) {
     complete = complete && r.complete();
-    if (!r.coordinator) continue;
+    if (!r.coordinator) return;
     for (std::size_t i = 0; i < r.tasks.size(); ++i)
       std::printf("  %s: %s", sessions[i]->dir().c_str(), r.tasks[i].Summary().c_str());
-    std::printf("%s", r.RanksSummary().c_str());
-    std::fflush(stdout);
     stats << (stats.tellp() > 0 ? "," : "[") << r.StatsJson();
+  };
+  // Consecutive stages that take each other's frames in memory run as one chain (stage_chain.h);
+  // the others stage after stage (a stage reads what the one before wrote). The frames of all
+  // sessions in one run.
+  for (std::size_t i = 0; i < a.stages.size();) {
+    std::vector<BuiltStage> group{Build(a, a.stages[i], sessions, ro)};
+    std::size_t next = i + 1;
+    for (; chain && next < a.stages.size() && ChainableNames(a.stages[next - 1], a.stages[next]); ++next) {
+      BuiltStage b = Build(a, a.stages[next], sessions, ro);
+      if (const std::string why = ChainProblem(group.back(), b); !why.empty()) {
+        // Built again once the group has run: it reads what the group writes.
+        if (coordinator && !a.quiet) std::printf("batch: %s runs after %s, not chained: %s\n", b.name.c_str(),
+                                                 group.back().name.c_str(), why.c_str());
+        break;
+      }
+      group.push_back(std::move(b));
+    }
+    if (group.size() == 1) {
+      std::vector<distributed::TaskFrames> tasks;
+      for (const auto& st : group[0].per_session) tasks.push_back(distributed::StageTaskFrames(st));
+      if (coordinator && !a.quiet) {
+        std::printf("batch: %s over %zu session%s\n", group[0].name.c_str(), sessions.size(), plural);
+        std::fflush(stdout);
+      }
+      const distributed::RunSummary r = distributed::RunFrameTasks(tasks, ro);
+      print(r);
+      if (r.coordinator) std::printf("%s", r.RanksSummary().c_str());
+    } else {
+      std::string names;
+      for (const BuiltStage& b : group) names += (names.empty() ? "" : ", ") + b.name;
+      if (!a.quiet) {
+        std::printf("batch: %s chained over %zu session%s (each frame through the stages in memory)\n", names.c_str(),
+                    sessions.size(), plural);
+        std::fflush(stdout);
+      }
+      const std::vector<distributed::RunSummary> rs = distributed::RunChainedTasks(ChainTasks(group), ro);
+      for (const distributed::RunSummary& r : rs) print(r);
+      std::printf("%s", rs.back().RanksSummary().c_str());
+    }
+    std::fflush(stdout);
+    i = next;
   }
-  // One JSON array: the figures of each stage, in order.
+  // One JSON array: the figures of each stage, in order (a chained stage's wall time is the chain's).
   if (coordinator && !a.stats_file.empty())
     WriteFileAtomically(a.stats_file, stats.tellp() > 0 ? stats.str() + "]\n" : std::string("[]\n"));
   if (!complete)
@@ -83,6 +131,9 @@ void AddBatchCommand(CLI::App& app) {
   distributed::AddRunFlags(batch, &a->run);
   batch->add_option("--stats", a->stats_file, "Write the per-rank figures of each stage (a JSON array) to this file");
   batch->add_flag("--quiet", a->quiet, "Only the summaries");
+  batch->add_flag("--no-chain", a->no_chain,
+                  "Run each stage over all frames before the next (by default consecutive key, carve and track "
+                  "take each frame through them in memory, in one process)");
   // Each stage's own options: "--<stage>-<option>", and "--<option>" where no other stage has it.
   std::set<std::string> reserved;
   for (const CLI::Option* o : batch->get_options())

@@ -303,11 +303,12 @@ namespace {
 // One camera of one frame: read, key, write the mask and the preview, compare with the truth.
 KeyedCameraFrame KeyCameraFrame(const Session& session, const KeySessionPlan& plan, std::size_t ci, int frame,
                                 KeyScratch* scratch, const std::function<void(const std::string&)>& warn,
-                                std::vector<std::string>* files, double* keying_seconds) {
+                                std::vector<std::string>* files, double* keying_seconds, cv::Mat* kept = nullptr) {
   const FrameImage in = ReadCameraImage(session, plan.cameras[ci], frame);
   cv::Mat mask;
   KeyedCameraFrame out = KeyCameraImage(plan, ci, frame, in, scratch, warn, &mask, keying_seconds);
   WriteCameraOutputs(SessionLayout(session.dir()), plan, ci, frame, in.image, mask, &out, files);
+  if (kept) *kept = std::move(mask);
   return out;
 }
 
@@ -316,7 +317,7 @@ ojson ComparisonJson(const MaskComparison& m) { return {{"tp", m.tp}, {"fp", m.f
 
 KeySessionFrameResult KeySessionFrame(const Session& session, const KeySessionPlan& plan, int frame,
                                       const std::function<void(const std::string&)>& warning,
-                                      const std::function<void()>& camera_done) {
+                                      const std::function<void()>& camera_done, std::vector<cv::Mat>* masks) {
   if (frame < plan.first_frame || frame >= plan.first_frame + plan.frame_count)
     throw InputError("frame " + std::to_string(frame) + " is outside the keyed frames " +
                      std::to_string(plan.first_frame) + ".." + std::to_string(plan.first_frame + plan.frame_count - 1));
@@ -331,9 +332,11 @@ KeySessionFrameResult KeySessionFrame(const Session& session, const KeySessionPl
     std::lock_guard<std::mutex> lock(mu);
     warning(s);
   };
+  if (masks) masks->assign(plan.cameras.size(), cv::Mat());
   tbb::enumerable_thread_specific<KeyScratch> scratch;
   tbb::parallel_for(std::size_t(0), plan.cameras.size(), [&](std::size_t ci) {
-    res.cameras[ci] = KeyCameraFrame(session, plan, ci, frame, &scratch.local(), warn, &files[ci], &seconds[ci]);
+    res.cameras[ci] = KeyCameraFrame(session, plan, ci, frame, &scratch.local(), warn, &files[ci], &seconds[ci],
+                                     masks ? &(*masks)[ci] : nullptr);
     if (camera_done) {
       std::lock_guard<std::mutex> lock(mu);
       camera_done();

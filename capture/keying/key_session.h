@@ -124,10 +124,12 @@ struct KeySessionFrameResult {
 };
 // Keys every camera of one frame (cameras in parallel) and writes its masks and previews atomically.
 // A missing or bad image is a flagged camera, not an exception. warning: one call per sentence
-// (serialised); camera_done after each camera (serialised).
+// (serialised); camera_done after each camera (serialised). masks, when given, receives per plan
+// camera the silhouette written (empty for a missing image), for a stage that carves it next.
 KeySessionFrameResult KeySessionFrame(const Session& session, const KeySessionPlan& plan, int frame,
                                       const std::function<void(const std::string&)>& warning = nullptr,
-                                      const std::function<void()>& camera_done = nullptr);
+                                      const std::function<void()>& camera_done = nullptr,
+                                      std::vector<cv::Mat>* masks = nullptr);
 
 // The parts of keying one camera of one frame (KeySessionFrame runs them for every camera):
 // the file source (the image as frames/ holds it, its header checked against the rig first), the

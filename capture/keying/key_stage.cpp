@@ -65,9 +65,12 @@ FrameInputs KeyStage::Inputs(int frame) const {
   return in;
 }
 
-FrameOutcome KeyStage::Run(int frame) const {
+FrameOutcome KeyStage::Run(int frame) const { return RunFrame(frame, nullptr); }
+
+FrameOutcome KeyStage::RunFrame(int frame, KeyedFrameset* kept) const {
   if (io_ != StageIo::kFiles) throw InputError("the key stage was built for frames in memory; it writes no files");
-  const KeySessionFrameResult r = KeySessionFrame(*session_, *plan_, frame, warning_);
+  std::vector<cv::Mat> masks;
+  KeySessionFrameResult r = KeySessionFrame(*session_, *plan_, frame, warning_, nullptr, kept ? &masks : nullptr);
   FrameOutcome out;
   out.record_json = r.ToJson();
   for (const std::string& f : r.files) out.outputs.push_back(OutputPath(session_->dir(), f));
@@ -77,6 +80,10 @@ FrameOutcome KeyStage::Run(int frame) const {
   if (!why.empty()) {
     out.status = FrameStatus::kFlagged;
     out.message = "key frame " + std::to_string(frame) + ": " + why;
+  }
+  if (kept) {
+    kept->result = std::move(r);
+    kept->masks = std::move(masks);
   }
   return out;
 }

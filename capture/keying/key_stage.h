@@ -52,6 +52,9 @@ class KeyStage final : public FrameStage {
   std::vector<std::string> output_dirs() const override;
   FrameInputs Inputs(int frame) const override;
   FrameOutcome Run(int frame) const override;
+  // Run(frame), keeping the frame's silhouettes and records in *kept for a stage that carves them next
+  // (hullcap batch chains the stages in memory).
+  FrameOutcome RunFrame(int frame, KeyedFrameset* kept) const;
   void Finish(const std::vector<FrameRecord>& records) override;
 
   const KeySessionPlan& plan() const { return *plan_; }

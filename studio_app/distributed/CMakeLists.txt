@@ -4,7 +4,7 @@
 # The product's stages (key, carve, track) are here too: the commands and the batch use them.
 set(HULLCAP_DISTRIBUTED_SOURCES
   frame_ledger.cpp frame_schedule.cpp wire_format.cpp thread_limit.cpp unit_executor.cpp
-  frame_runner.cpp shared_work.cpp stage_task.cpp session_digest_stage.cpp)
+  frame_runner.cpp chain_runner.cpp shared_work.cpp stage_task.cpp session_digest_stage.cpp)
 if(HULLCAP_WITH_MPI)
   list(APPEND HULLCAP_DISTRIBUTED_SOURCES mpi_frame_runner.cpp)
 endif()

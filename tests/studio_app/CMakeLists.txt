@@ -38,3 +38,9 @@ target_compile_definitions(avatar_export_test PRIVATE HULLCAP_EXE="$<TARGET_FILE
   HULLCAP_GLTF_VALIDATOR_DIR="${CMAKE_CURRENT_BINARY_DIR}/gltf_validator"
   HULLCAP_PICTURE_DIR="${CMAKE_CURRENT_BINARY_DIR}/retargeting_pictures")
 add_dependencies(avatar_export_test hullcap)
+# hullcap batch with the stages chained in memory: the separate commands' files, resume after a kill.
+hullcap_add_test(batch_chain_test SOURCES batch_chain_test.cpp command_run.cpp
+  DEPS nlohmann_json::nlohmann_json TIMEOUT 300 LABELS distributed)
+target_include_directories(batch_chain_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(batch_chain_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
+add_dependencies(batch_chain_test hullcap)
