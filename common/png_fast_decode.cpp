@@ -31,27 +31,77 @@ int Paeth(int a, int b, int c) {
   return pb <= pc ? b : c;
 }
 
-// Undoes one row's filter in place (PNG specification, section 9); prev is the row above, decoded
-// (zeros for the first row). False for an unknown filter type.
-bool Unfilter(int type, std::uint8_t* row, const std::uint8_t* prev, std::size_t stride, int bpp) {
+// Undoes one grey row's filter in place (PNG specification, section 9); prev is the row above,
+// decoded (zeros for the first row). The left byte is carried in a register: through memory each
+// byte would wait for the store of the one before. False for an unknown filter type.
+bool UnfilterGrey(int type, std::uint8_t* row, const std::uint8_t* prev, std::size_t stride) {
+  unsigned left = 0;
   switch (type) {
     case 0: return true;
     case 1:
-      for (std::size_t i = std::size_t(bpp); i < stride; ++i) row[i] = std::uint8_t(row[i] + row[i - bpp]);
+      for (std::size_t i = 0; i < stride; ++i) row[i] = std::uint8_t(left = (row[i] + left) & 255u);
       return true;
     case 2:
       for (std::size_t i = 0; i < stride; ++i) row[i] = std::uint8_t(row[i] + prev[i]);
       return true;
     case 3:
-      for (int i = 0; i < bpp; ++i) row[i] = std::uint8_t(row[i] + (prev[i] >> 1));
-      for (std::size_t i = std::size_t(bpp); i < stride; ++i)
-        row[i] = std::uint8_t(row[i] + ((unsigned(row[i - bpp]) + unsigned(prev[i])) >> 1));
+      for (std::size_t i = 0; i < stride; ++i) row[i] = std::uint8_t(left = (row[i] + ((left + prev[i]) >> 1)) & 255u);
       return true;
-    case 4:
-      for (int i = 0; i < bpp; ++i) row[i] = std::uint8_t(row[i] + prev[i]);  // Paeth(0, up, 0) = up
-      for (std::size_t i = std::size_t(bpp); i < stride; ++i)
-        row[i] = std::uint8_t(row[i] + Paeth(row[i - bpp], prev[i], prev[i - bpp]));
+    case 4: {
+      unsigned upleft = 0;
+      for (std::size_t i = 0; i < stride; ++i) {
+        const unsigned up = prev[i];
+        row[i] = std::uint8_t(left = (row[i] + unsigned(Paeth(int(left), int(up), int(upleft)))) & 255u);
+        upleft = up;
+      }
       return true;
+    }
+  }
+  return false;
+}
+
+// Undoes one RGB row's filter and writes it as BGR: the filters work channel by channel, so they
+// commute with the swap, and prev is the BGR row above (zeros for the first row). One pass, the
+// left pixel in registers. False for an unknown filter type.
+bool UnfilterRgbToBgr(int type, const std::uint8_t* src, std::uint8_t* dst, const std::uint8_t* prev,
+                      std::size_t width) {
+  unsigned l0 = 0, l1 = 0, l2 = 0;  // the pixel to the left, BGR
+  switch (type) {
+    case 0:
+      for (std::size_t x = 0; x < width; ++x, src += 3, dst += 3) dst[0] = src[2], dst[1] = src[1], dst[2] = src[0];
+      return true;
+    case 1:
+      for (std::size_t x = 0; x < width; ++x, src += 3, dst += 3) {
+        dst[0] = std::uint8_t(l0 = (src[2] + l0) & 255u);
+        dst[1] = std::uint8_t(l1 = (src[1] + l1) & 255u);
+        dst[2] = std::uint8_t(l2 = (src[0] + l2) & 255u);
+      }
+      return true;
+    case 2:
+      for (std::size_t x = 0; x < width; ++x, src += 3, dst += 3, prev += 3) {
+        dst[0] = std::uint8_t(src[2] + prev[0]);
+        dst[1] = std::uint8_t(src[1] + prev[1]);
+        dst[2] = std::uint8_t(src[0] + prev[2]);
+      }
+      return true;
+    case 3:
+      for (std::size_t x = 0; x < width; ++x, src += 3, dst += 3, prev += 3) {
+        dst[0] = std::uint8_t(l0 = (src[2] + ((l0 + prev[0]) >> 1)) & 255u);
+        dst[1] = std::uint8_t(l1 = (src[1] + ((l1 + prev[1]) >> 1)) & 255u);
+        dst[2] = std::uint8_t(l2 = (src[0] + ((l2 + prev[2]) >> 1)) & 255u);
+      }
+      return true;
+    case 4: {
+      unsigned u0 = 0, u1 = 0, u2 = 0;  // the pixel above-left
+      for (std::size_t x = 0; x < width; ++x, src += 3, dst += 3, prev += 3) {
+        const unsigned a0 = prev[0], a1 = prev[1], a2 = prev[2];
+        dst[0] = std::uint8_t(l0 = (src[2] + unsigned(Paeth(int(l0), int(a0), int(u0)))) & 255u);
+        dst[1] = std::uint8_t(l1 = (src[1] + unsigned(Paeth(int(l1), int(a1), int(u1)))) & 255u);
+        dst[2] = std::uint8_t(l2 = (src[0] + unsigned(Paeth(int(l2), int(a2), int(u2)))) & 255u);
+        u0 = a0, u1 = a1, u2 = a2;
+      }
+      return true;
+    }
   }
   return false;
 }
@@ -114,32 +164,37 @@ bool DecodePngFast(const std::uint8_t* data, std::size_t size, int flags, cv::Ma
   else return false;
 
   const std::size_t stride = std::size_t(width) * std::size_t(channels);
-  std::vector<std::uint8_t> raw(std::size_t(height) * (stride + 1));
+  // The inflated rows, in a buffer of this thread's kept from image to image (libdeflate fills every
+  // byte, checked below; a fresh vector would be zeroed first).
+  thread_local std::vector<std::uint8_t> raw;
+  raw.resize(std::size_t(height) * (stride + 1));
   std::size_t got = 0;
   if (libdeflate_zlib_decompress(ThreadDecompressor(), stream, stream_size, raw.data(), raw.size(), &got) !=
           LIBDEFLATE_SUCCESS ||
       got != raw.size())
     return false;
-  std::vector<std::uint8_t> zeros(stride, 0);
-  for (std::uint32_t y = 0; y < height; ++y) {
-    std::uint8_t* line = raw.data() + std::size_t(y) * (stride + 1);
-    const std::uint8_t* prev = y == 0 ? zeros.data() : line - stride;
-    if (!Unfilter(line[0], line + 1, prev, stride, channels)) return false;
-  }
+  std::vector<std::uint8_t> zeros(std::size_t(width) * 3, 0);
   cv::Mat out(int(height), int(width), out_channels == 3 ? CV_8UC3 : CV_8UC1);
-  for (std::uint32_t y = 0; y < height; ++y) {
-    const std::uint8_t* src = raw.data() + std::size_t(y) * (stride + 1) + 1;
-    std::uint8_t* dst = out.ptr<std::uint8_t>(int(y));
-    if (channels == out_channels && channels == 1) {
-      std::memcpy(dst, src, stride);
-    } else if (channels == 3) {  // RGB -> BGR
-      for (std::uint32_t x = 0; x < width; ++x, src += 3, dst += 3) {
-        dst[0] = src[2];
-        dst[1] = src[1];
-        dst[2] = src[0];
+  if (channels == 3) {  // RGB, unfiltered straight into BGR
+    for (std::uint32_t y = 0; y < height; ++y) {
+      const std::uint8_t* line = raw.data() + std::size_t(y) * (stride + 1);
+      const std::uint8_t* prev = y == 0 ? zeros.data() : out.ptr<std::uint8_t>(int(y) - 1);
+      if (!UnfilterRgbToBgr(line[0], line + 1, out.ptr<std::uint8_t>(int(y)), prev, width)) return false;
+    }
+  } else {
+    for (std::uint32_t y = 0; y < height; ++y) {
+      std::uint8_t* line = raw.data() + std::size_t(y) * (stride + 1);
+      const std::uint8_t* prev = y == 0 ? zeros.data() : line - stride;
+      if (!UnfilterGrey(line[0], line + 1, prev, stride)) return false;
+    }
+    for (std::uint32_t y = 0; y < height; ++y) {
+      const std::uint8_t* src = raw.data() + std::size_t(y) * (stride + 1) + 1;
+      std::uint8_t* dst = out.ptr<std::uint8_t>(int(y));
+      if (out_channels == 1) {
+        std::memcpy(dst, src, stride);
+      } else {  // grey -> BGR
+        for (std::uint32_t x = 0; x < width; ++x, dst += 3) dst[0] = dst[1] = dst[2] = src[x];
       }
-    } else {  // grey -> BGR
-      for (std::uint32_t x = 0; x < width; ++x, dst += 3) dst[0] = dst[1] = dst[2] = src[x];
     }
   }
   *image = std::move(out);
