@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 
 namespace hullcap::keying {
 
@@ -51,7 +52,8 @@ std::string AutoTuneResult::Summary() const {
 }
 
 AutoTuneResult AutoTune(const std::string& camera, int width, int height, const std::vector<cv::Mat>& plates_in,
-                        const std::vector<cv::Mat>& frames, const KeyerOptions& base, const AutoTuneOptions& o) {
+                        const std::vector<cv::Mat>& frames, const KeyerOptions& base, const AutoTuneOptions& o,
+                        const CleanPlateStats* plate_stats) {
   const std::string err = o.Check();
   if (!err.empty()) throw InputError("camera " + camera + ": " + err);
   const std::string base_err = base.Check();
@@ -62,6 +64,13 @@ AutoTuneResult AutoTune(const std::string& camera, int width, int height, const 
   std::vector<cv::Mat> plates;
   for (const cv::Mat& p : plates_in)
     if (!p.empty() && p.type() == CV_8UC3 && p.cols == width && p.rows == height) plates.push_back(p);
+  // The statistics of all plates (the accumulator skips what the filter above skips): computed once.
+  std::optional<CleanPlateStats> computed;
+  const auto all_plates = [&]() -> const CleanPlateStats& {
+    if (plate_stats) return *plate_stats;
+    if (!computed) computed = ComputeCleanPlateStats(camera, width, height, plates);
+    return *computed;
+  };
 
   // 1. Threshold from split halves of the clean plate.
   if (plates.size() >= 4) {
@@ -122,7 +131,7 @@ AutoTuneResult AutoTune(const std::string& camera, int width, int height, const 
 
   // 2. Screen-colour window from the clean plate's colours.
   if (o.tune_chroma && !plates.empty()) {
-    const CleanPlateStats all = ComputeCleanPlateStats(camera, width, height, plates);
+    const CleanPlateStats& all = all_plates();
     std::vector<double> hue, sat, val;
     double sx = 0, sy = 0;
     for (int y = 0; y < height; y += 2) {
@@ -162,7 +171,7 @@ AutoTuneResult AutoTune(const std::string& camera, int width, int height, const 
   // 3. Frames: their noise against the plate's (a gain raised after the plate was shot), then
   //    raise the threshold while the background still speckles.
   if (!frames.empty() && plates.size() >= 1) {
-    const CleanPlateStats stats = ComputeCleanPlateStats(camera, width, height, plates);
+    const CleanPlateStats& stats = all_plates();
     {
       KeyerOptions unit = res.options;
       unit.stat.noise_gain = 1.0;

@@ -11,6 +11,7 @@
 // Thresholds never leave [min_threshold, max_threshold]; what was done is described in notes.
 #pragma once
 
+#include "capture/keying/clean_plate_stats.h"
 #include "capture/keying/keyer_options.h"
 
 #include <opencv2/core/mat.hpp>
@@ -46,8 +47,10 @@ struct AutoTuneResult {
 
 // `plates`: the camera's clean-plate frames (CV_8UC3, the camera's size; others are skipped);
 // `frames`: a few performance frames (may be empty). Throws InputError for invalid options.
+// plate_stats, when given, is ComputeCleanPlateStats of the same plates (the caller's, so that the
+// statistics of all plates are computed once per camera, not once per use).
 AutoTuneResult AutoTune(const std::string& camera, int width, int height, const std::vector<cv::Mat>& plates,
                         const std::vector<cv::Mat>& frames, const KeyerOptions& base,
-                        const AutoTuneOptions& options = {});
+                        const AutoTuneOptions& options = {}, const CleanPlateStats* plate_stats = nullptr);
 
 }  // namespace hullcap::keying

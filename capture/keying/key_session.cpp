@@ -116,6 +116,8 @@ CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeyS
     plates.push_back(std::move(p));
   }
   KeyerOptions settings = options.keyer;
+  // Once per camera: the model's statistics, which the tuning uses too.
+  CleanPlateStats stats = ComputeCleanPlateStats(cam.name, cam.width, cam.height, plates);
   if (options.auto_tune && !plates.empty()) {
     std::vector<cv::Mat> frames;
     const int first = options.first_frame >= 0 ? options.first_frame : session.first_frame();
@@ -125,13 +127,12 @@ CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeyS
       cv::Mat img = session.ReadFrame(camera, f);
       if (!img.empty()) frames.push_back(std::move(img));
     }
-    out.tuning = AutoTune(cam.name, cam.width, cam.height, plates, frames, settings, options.tune);
+    out.tuning = AutoTune(cam.name, cam.width, cam.height, plates, frames, settings, options.tune, &stats);
     settings = out.tuning.options;
     out.tuned = true;
   } else {
     out.tuning.options = settings;
   }
-  CleanPlateStats stats = ComputeCleanPlateStats(cam.name, cam.width, cam.height, plates);
   stats.warnings.insert(stats.warnings.begin(), plate_warnings.begin(), plate_warnings.end());
   out.model = KeyerModel::Build(cam.name, cam.width, cam.height, stats, settings,
                                 HardShadowRegion(cam, session.rig().capture_volume, settings.shadow.floor_reach));

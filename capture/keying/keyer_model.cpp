@@ -9,6 +9,16 @@
 
 namespace hullcap::keying {
 
+namespace {
+// std::lround (half away from zero) without the library call, for the model's non-negative values;
+// anything else goes to std::lround.
+long RoundHalfAway(double v) {
+  if (!(v >= 0.0 && v < 2147483647.0)) return std::lround(v);
+  const long r = long(v);  // truncation; v - r is exact here
+  return v - double(r) >= 0.5 ? r + 1 : r;
+}
+}  // namespace
+
 const char* ToString(KeyerMode mode) {
   return mode == KeyerMode::kCombined ? "combined" : "chroma_only";
 }
@@ -88,13 +98,13 @@ KeyerModel KeyerModel::Build(const std::string& camera, int width, int height, c
       for (int c = 0; c < 3; ++c) {
         const double mean = std::clamp(double(m[3 * x + c]), 0.0, 255.0);
         const double sigma = s[3 * x + c];
-        mean_out[3 * x + c] = std::uint8_t(std::lround(mean));
-        tol_out[3 * x + c] = std::uint8_t(std::clamp<long>(std::lround(t * sigma), 1, 255));
+        mean_out[3 * x + c] = std::uint8_t(RoundHalfAway(mean));
+        tol_out[3 * x + c] = std::uint8_t(std::clamp<long>(RoundHalfAway(t * sigma), 1, 255));
         sum += mean_out[3 * x + c];
         bright += mean;
       }
       // 2^20 / sum in 16 bits: sums below 17 (a black plate pixel) are treated as 17.
-      d->inv_sum[row + x] = std::uint16_t(std::min<long>(65535, std::lround(double(1 << 20) / std::max(sum, 17))));
+      d->inv_sum[row + x] = std::uint16_t(std::min<long>(65535, RoundHalfAway(double(1 << 20) / std::max(sum, 17))));
     }
     row_brightness[y] = bright / (3.0 * width);
   });
