@@ -9,7 +9,7 @@ target_link_libraries(distributed_probe PRIVATE hullcap_distributed_probe CLI11:
 
 hullcap_add_test(distributed_test
   SOURCES frame_ledger_test.cpp frame_schedule_test.cpp wire_format_test.cpp
-          frame_runner_test.cpp session_digest_stage_test.cpp
+          frame_runner_test.cpp chain_runner_test.cpp session_digest_stage_test.cpp
   DEPS hullcap_distributed_probe nlohmann_json::nlohmann_json opencv_core
   LABELS distributed)
 if(HULLCAP_WITH_MPI)
