@@ -2,7 +2,9 @@
 
 #include "common/input_error.h"
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 
 namespace hullcap {
 
@@ -21,13 +23,26 @@ HullAccuracy CompareToTruth(const OccupancyGrid& hull, const OccupancyGrid& trut
   if (hull.occupied.size() != truth.occupied.size() || std::int64_t(hull.occupied.size()) != a.Count())
     throw InputError("occupancy sizes do not match their grid");
   HullAccuracy r;
-  for (std::size_t i = 0; i < hull.occupied.size(); ++i) {
-    const bool h = hull.occupied[i] != 0, t = truth.occupied[i] != 0;
+  const std::uint8_t* hv = hull.occupied.data();
+  const std::uint8_t* tv = truth.occupied.data();
+  const std::size_t n = hull.occupied.size();
+  const auto count = [&](std::size_t i) {
+    const bool h = hv[i] != 0, t = tv[i] != 0;
     r.true_voxels += t;
     r.hull_voxels += h;
     r.contained += h && t;
     r.phantom += h && !t;
+  };
+  // Eight voxels at a time past the empty space that fills most of the volume in both grids.
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t h8, t8;
+    std::memcpy(&h8, hv + i, 8);
+    std::memcpy(&t8, tv + i, 8);
+    if ((h8 | t8) == 0) continue;
+    for (std::size_t k = i; k < i + 8; ++k) count(k);
   }
+  for (; i < n; ++i) count(i);
   r.missed = r.true_voxels - r.contained;
   r.contained_fraction = r.true_voxels ? double(r.contained) / double(r.true_voxels) : 1.0;
   r.phantom_volume_m3 = double(r.phantom) * a.VoxelVolume();
