@@ -17,12 +17,17 @@
 #include "studio_app/stage_registry.h"
 
 #include <cstdio>
+#include <cstdlib>  // defines __GLIBC__ on glibc
 #include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <set>
 #include <sstream>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 namespace hullcap::app {
 
@@ -38,6 +43,16 @@ struct BatchArgs {
   // Every registered stage's options (stage_registry.h), by stage name.
   std::map<std::string, std::shared_ptr<StageCommand>> stage_cli;
 };
+
+// Chained frames are in flight on several threads at once, each allocating in its own glibc arena,
+// which gives the pages of a frame's freed buffers back to the system and faults them in again for
+// the next frame (three times the page faults of the stages run one after another, a tenth more CPU).
+// Each arena keeps 64 MB at its top instead (common/heap_reuse.h keeps the main heap's).
+void KeepThreadHeapsForReuse() {
+#if defined(__GLIBC__)
+  mallopt(M_TOP_PAD, 64 * 1024 * 1024);
+#endif
+}
 
 // Each stage built for every session, in session order.
 BuiltStage Build(const BatchArgs& a, const std::string& stage, const std::vector<std::shared_ptr<const Session>>& sessions,
@@ -107,6 +122,7 @@ void RunBatch(const BatchArgs& a) {
                     sessions.size(), plural);
         std::fflush(stdout);
       }
+      KeepThreadHeapsForReuse();
       const std::vector<distributed::RunSummary> rs = distributed::RunChainedTasks(ChainTasks(group), ro);
       for (const distributed::RunSummary& r : rs) print(r);
       std::printf("%s", rs.back().RanksSummary().c_str());
