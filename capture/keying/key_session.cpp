@@ -116,6 +116,8 @@ CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeyS
     plates.push_back(std::move(p));
   }
   KeyerOptions settings = options.keyer;
+  // Once per camera: the model's statistics, which the tuning uses too.
+  CleanPlateStats stats = ComputeCleanPlateStats(cam.name, cam.width, cam.height, plates);
   if (options.auto_tune && !plates.empty()) {
     std::vector<cv::Mat> frames;
     const int first = options.first_frame >= 0 ? options.first_frame : session.first_frame();
@@ -125,13 +127,12 @@ CameraModelBuild BuildCameraModel(const Session& session, int camera, const KeyS
       cv::Mat img = session.ReadFrame(camera, f);
       if (!img.empty()) frames.push_back(std::move(img));
     }
-    out.tuning = AutoTune(cam.name, cam.width, cam.height, plates, frames, settings, options.tune);
+    out.tuning = AutoTune(cam.name, cam.width, cam.height, plates, frames, settings, options.tune, &stats);
     settings = out.tuning.options;
     out.tuned = true;
   } else {
     out.tuning.options = settings;
   }
-  CleanPlateStats stats = ComputeCleanPlateStats(cam.name, cam.width, cam.height, plates);
   stats.warnings.insert(stats.warnings.begin(), plate_warnings.begin(), plate_warnings.end());
   out.model = KeyerModel::Build(cam.name, cam.width, cam.height, stats, settings,
                                 HardShadowRegion(cam, session.rig().capture_volume, settings.shadow.floor_reach));
@@ -303,11 +304,12 @@ namespace {
 // One camera of one frame: read, key, write the mask and the preview, compare with the truth.
 KeyedCameraFrame KeyCameraFrame(const Session& session, const KeySessionPlan& plan, std::size_t ci, int frame,
                                 KeyScratch* scratch, const std::function<void(const std::string&)>& warn,
-                                std::vector<std::string>* files, double* keying_seconds) {
+                                std::vector<std::string>* files, double* keying_seconds, cv::Mat* kept = nullptr) {
   const FrameImage in = ReadCameraImage(session, plan.cameras[ci], frame);
   cv::Mat mask;
   KeyedCameraFrame out = KeyCameraImage(plan, ci, frame, in, scratch, warn, &mask, keying_seconds);
   WriteCameraOutputs(SessionLayout(session.dir()), plan, ci, frame, in.image, mask, &out, files);
+  if (kept) *kept = std::move(mask);
   return out;
 }
 
@@ -316,7 +318,7 @@ ojson ComparisonJson(const MaskComparison& m) { return {{"tp", m.tp}, {"fp", m.f
 
 KeySessionFrameResult KeySessionFrame(const Session& session, const KeySessionPlan& plan, int frame,
                                       const std::function<void(const std::string&)>& warning,
-                                      const std::function<void()>& camera_done) {
+                                      const std::function<void()>& camera_done, std::vector<cv::Mat>* masks) {
   if (frame < plan.first_frame || frame >= plan.first_frame + plan.frame_count)
     throw InputError("frame " + std::to_string(frame) + " is outside the keyed frames " +
                      std::to_string(plan.first_frame) + ".." + std::to_string(plan.first_frame + plan.frame_count - 1));
@@ -331,9 +333,11 @@ KeySessionFrameResult KeySessionFrame(const Session& session, const KeySessionPl
     std::lock_guard<std::mutex> lock(mu);
     warning(s);
   };
+  if (masks) masks->assign(plan.cameras.size(), cv::Mat());
   tbb::enumerable_thread_specific<KeyScratch> scratch;
   tbb::parallel_for(std::size_t(0), plan.cameras.size(), [&](std::size_t ci) {
-    res.cameras[ci] = KeyCameraFrame(session, plan, ci, frame, &scratch.local(), warn, &files[ci], &seconds[ci]);
+    res.cameras[ci] = KeyCameraFrame(session, plan, ci, frame, &scratch.local(), warn, &files[ci], &seconds[ci],
+                                     masks ? &(*masks)[ci] : nullptr);
     if (camera_done) {
       std::lock_guard<std::mutex> lock(mu);
       camera_done();
