@@ -175,6 +175,7 @@ distributed::ChainedTasks ChainTasks(const std::vector<BuiltStage>& stages) {
             h.points = std::move(surface.points);
             h.normals = std::move(surface.normals);
             h.source = Relative(HullFiles(carve->out_dir()).Surface(frame), carve->base_dir());
+            h.cut_faces = kept.result.touched_faces;  // what carve.json will say of the frame
             c.hull = std::move(h);
           }
           return out;
