@@ -207,6 +207,7 @@ struct CameraArray::Impl {
 
   static void StreamCallback(void* user, ArvStreamCallbackType type, ArvBuffer* buffer);
   static void Fill(ArvBuffer* buffer, void* user, guint32 exposure_us, guint32 gain, ArvPixelFormat pf);
+  static void FillImage(ArvBuffer* buffer, Cam* cam);
   static std::uint64_t ExposureTimestamp(Cam* cam, ArvBuffer* buffer);
 };
 
@@ -256,10 +257,18 @@ std::uint64_t CameraArray::Impl::ExposureTimestamp(Cam* cam, ArvBuffer* buffer) 
 }
 
 void CameraArray::Impl::Fill(ArvBuffer* buffer, void* user, guint32, guint32, ArvPixelFormat) {
+  if (!buffer) return;
+  // The buffer came out of Aravis's input queue and goes into its output queue after this: the
+  // hand-off is marked on this side too, so ThreadSanitizer orders the image written here between
+  // the reads of its previous frame and those of this one (the queues' locking it cannot see).
+  internal::HandOffAcquire(buffer);
+  FillImage(buffer, static_cast<Cam*>(user));
+  internal::HandOffRelease(buffer);
+}
+
+void CameraArray::Impl::FillImage(ArvBuffer* buffer, Cam* cam) {
   // Runs in the fake camera's stream thread. arv_buffer_get_image_data reports size 0 in-process,
   // so the buffer is found through its user data and the size comes from the configuration.
-  Cam* cam = static_cast<Cam*>(user);
-  if (!buffer) return;
   const auto slot = reinterpret_cast<std::uintptr_t>(arv_buffer_get_user_data(buffer));
   if (slot == 0 || slot > cam->buffers.size()) return;
   std::uint8_t* dst = cam->pool + (slot - 1) * cam->stride;
@@ -548,7 +557,10 @@ void CameraArray::Impl::Start(FramesetSink s) {
   // A stream thread counts an underrun for every frame slot it finds no buffer: count from the
   // moment each stream has its buffers.
   for (auto& cam : cams) {
-    for (ArvBuffer* b : cam->buffers) arv_stream_push_buffer(cam->stream, b);
+    for (ArvBuffer* b : cam->buffers) {
+      internal::HandOffRelease(b);
+      arv_stream_push_buffer(cam->stream, b);
+    }
     guint64 completed = 0, failures = 0, underruns = 0;
     arv_stream_get_statistics(cam->stream, &completed, &failures, &underruns);
     std::lock_guard<std::mutex> lock(stats_mutex);
@@ -699,7 +711,10 @@ void CameraArray::Impl::HandleBuffer(Cam& cam, ArvBuffer* b, std::vector<Assembl
     seen[std::size_t(cam.index)] = true;
   // A rejected frame's buffer goes back at once; a placed one, filled or failed, when its frameset
   // has been delivered (Release): the delivery thread reads the slot's metadata until then.
-  if (rejected->size() > before) arv_stream_push_buffer(cam.stream, b);
+  if (rejected->size() > before) {
+    internal::HandOffRelease(b);
+    arv_stream_push_buffer(cam.stream, b);
+  }
   rejected->clear();
 }
 
