@@ -10,6 +10,10 @@
 #   bash scripts/sanitize.sh thread       # those targets, their tests
 #   HULLCAP_SANITIZE_JOBS=1 bash scripts/sanitize.sh thread -R 'LivePipeline'
 #
+# The tests' time limits, and their own deadlines, are stretched by HULLCAP_TEST_TIME_SCALE (a whole
+# number; by default 3 for AddressSanitizer, 10 for ThreadSanitizer, about their slowdowns at -O1 on
+# a busy machine): the same tests run, with proportionate limits (docs/reliability.md).
+#
 # A sanitizer's finding fails the test it happens in (halt_on_error, and UBSan's reports are
 # errors). ThreadSanitizer runs the tests of the threaded parts (capture, the frame runner, the
 # tracker's parallel session, the recorder) unless ctest arguments say otherwise. Build folders
@@ -27,6 +31,7 @@ case "$kind" in
     export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
     default_tests=()
     default_targets=all
+    default_scale=3
     ;;
   thread)
     dir=${HULLCAP_SANITIZE_DIR:-build-tsan}
@@ -40,12 +45,16 @@ case "$kind" in
     default_targets="capture_unit_test capture_recording_test capture_studio_test capture_kill_test
       distributed_test live_pipeline_test live_overload_test skeleton_stream_sender_test skeleton_stream_format_test
       skeleton_stream_receiver_test"
+    default_scale=10
     default_tests=(-R "SimulatedStudio|Recording|Recorder|CameraArray|Frameset|FrameIdGap|FrameRunner|LivePipeline|LiveOverload|SkeletonStream|StreamReceiver")
     ;;
   *) echo "sanitize.sh: the sanitizer must be 'address' or 'thread'" >&2; exit 2 ;;
 esac
+# The build's tests get the factor on their ctest limits, and (through the environment) on theirs.
+export HULLCAP_TEST_TIME_SCALE=${HULLCAP_TEST_TIME_SCALE:-$default_scale}
 # Benchmarks are left out (they time, not test); -O1 keeps the tests' run time reasonable.
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHULLCAP_BUILD_BENCHMARKS=OFF \
+  -DHULLCAP_TEST_TIMEOUT_SCALE="$HULLCAP_TEST_TIME_SCALE" \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
   -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags"
 jobs=${HULLCAP_SANITIZE_JOBS:-$(nproc)}

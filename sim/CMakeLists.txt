@@ -4,6 +4,13 @@ hullcap_add_module(NAME sim
   SOURCES ${HULLCAP_SIM_SOURCES}
   PUBLIC_DEPS hullcap_session Eigen3::Eigen opencv_core
   PRIVATE_DEPS TBB::tbb opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+# A ThreadSanitizer build (scripts/sanitize.sh thread) compiles the simulator plain and optimised:
+# the tests use it only to make a take before their threads start, and its own parallel loops are
+# oneTBB bodies, which that build cannot check (tests/tsan.supp). Instrumented at -O1 it made the
+# live tests' set-up take longer than 20 minutes; the sanitizer tolerates uninstrumented code.
+if(HULLCAP_TSAN_BUILD)
+  target_compile_options(hullcap_sim PRIVATE -fno-sanitize=thread -O2)
+endif()
 # Calibration targets (ChArUco boards in the studio): sim/boards/, library hullcap_sim_boards.
 add_subdirectory(boards)
 # Joint maps for motion capture (sim/mocap_maps/*.json, docs/formats.md), compiled into hullcap_sim

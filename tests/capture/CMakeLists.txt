@@ -27,6 +27,7 @@ add_dependencies(capture_gige_test hullcap)
 
 add_executable(capture_test_recorder test_recorder.cpp)
 target_link_libraries(capture_test_recorder PRIVATE ${HULLCAP_CAPTURE_TEST_DEPS})
+hullcap_tsan_test_program(capture_test_recorder)
 hullcap_add_test(capture_kill_test
   SOURCES recorder_kill_test.cpp
   DEPS ${HULLCAP_CAPTURE_TEST_DEPS} TIMEOUT 120 LABELS capture RESOURCE_LOCK camera_streaming)

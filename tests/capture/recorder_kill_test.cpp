@@ -5,6 +5,7 @@
 #include "capture/recording_reader.h"
 
 #include "synthetic_frames.h"
+#include "tests/support/time_scale.h"
 
 #include <gtest/gtest.h>
 
@@ -34,16 +35,18 @@ TEST(RecorderKill, SigkillMidSessionLeavesEveryCompleteFramesetReadable) {
   for (int round = 0; round < 2; ++round) {  // kill at a different moment each time
     const std::string out = dir + "/rec" + std::to_string(round);
     fs::create_directories(dir);
+    // It would record for 30 s (scaled, as the wait below): long past the moment it is killed.
+    const std::string seconds = std::to_string(30 * hullcap::testing::TimeScale());
     const pid_t pid = ::fork();
     if (pid == 0) {
       ::execl(HULLCAP_TEST_RECORDER, HULLCAP_TEST_RECORDER, out.c_str(), std::to_string(cameras).c_str(),
-              std::to_string(width).c_str(), std::to_string(height).c_str(), "30", (char*)nullptr);
+              std::to_string(width).c_str(), std::to_string(height).c_str(), seconds.c_str(), (char*)nullptr);
       ::_exit(127);
     }
     ASSERT_GT(pid, 0);
     // Wait until it has recorded a while, then kill it without warning.
     const std::size_t target = 15 + 9 * std::size_t(round);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    const auto deadline = std::chrono::steady_clock::now() + hullcap::testing::Scaled(std::chrono::seconds(30));
     std::size_t seen = 0;
     while ((seen = IndexedFramesets(out, cameras)) < target && std::chrono::steady_clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(3 + round * 4));

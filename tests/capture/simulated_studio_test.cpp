@@ -10,6 +10,7 @@
 #include "rigs/rig_io.h"
 #include "synthetic_frames.h"
 #include "test_rig.h"
+#include "tests/support/time_scale.h"
 
 #include <gtest/gtest.h>
 
@@ -22,6 +23,7 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -66,15 +68,24 @@ TEST(SimulatedStudio, SixteenCamerasRecordLosslesslyAtFullRate) {
   for (const std::string& line : r.stats.Table()) std::printf("%s\n", line.c_str());
   ASSERT_EQ(r.status, RecordStatus::kComplete) << r.message;
   if (!r.priority_note.empty()) std::printf("%s\n", r.priority_note.c_str());
-  EXPECT_GE(r.framesets_written, 80u);
-  // Full rate: every camera at >= 29.5 fps measured from its timestamps, nothing dropped.
-  for (const CameraStats& c : r.stats.cameras) {
-    EXPECT_GE(c.fps, 29.5) << c.name;
-    EXPECT_EQ(c.failed, 0u) << c.name;
+  // A build slower than the product (a sanitizer's) cannot stream 16 cameras at 30 fps on 2 cores:
+  // there framesets are dropped and slots fail, and what is asserted is what still holds: frames
+  // were recorded, every recorded frame is exactly its source frame, in order, and the counts agree.
+  const bool full_speed = hullcap::testing::RunsAtFullSpeed();
+  if (full_speed) {
+    EXPECT_GE(r.framesets_written, 80u);
+    // Full rate: every camera at >= 29.5 fps measured from its timestamps, nothing dropped.
+    for (const CameraStats& c : r.stats.cameras) {
+      EXPECT_GE(c.fps, 29.5) << c.name;
+      EXPECT_EQ(c.failed, 0u) << c.name;
+    }
+    EXPECT_EQ(r.stats.dropped_framesets(), 0u);
+    EXPECT_EQ(r.stats.framesets.incomplete_kept, 0u);
+    EXPECT_EQ(r.stats.total_underruns(), 0u);
+  } else {
+    EXPECT_GE(r.framesets_written, 1u);
   }
-  EXPECT_EQ(r.stats.dropped_framesets(), 0u);
-  EXPECT_EQ(r.stats.framesets.incomplete_kept, 0u);
-  EXPECT_EQ(r.stats.total_underruns(), 0u);
+  EXPECT_EQ(r.stats.framesets.written, r.framesets_written);
 
   // The recording holds exactly what the sensors saw: frameset seq k shows source frame k.
   const Recording rec = Recording::Open(o.out_dir);
@@ -95,7 +106,11 @@ TEST(SimulatedStudio, SixteenCamerasRecordLosslesslyAtFullRate) {
   for (int i = 0; i < rec.FramesetCount(); ++i) {
     const RecordingFrameset& f = rec.Frameset(i);
     if (i > 0) {
-      EXPECT_EQ(f.seq, rec.Frameset(i - 1).seq + 1);
+      if (full_speed) {
+        EXPECT_EQ(f.seq, rec.Frameset(i - 1).seq + 1);
+      } else {
+        EXPECT_GT(f.seq, rec.Frameset(i - 1).seq);  // dropped framesets leave gaps, never disorder
+      }
     }
     for (int c = 0; c < 16; ++c) {
       if (f.state[std::size_t(c)] != SlotState::kFilled) continue;  // counted by the rate checks above
@@ -105,21 +120,32 @@ TEST(SimulatedStudio, SixteenCamerasRecordLosslesslyAtFullRate) {
       ++compared;
     }
   }
-  EXPECT_EQ(compared, 16 * rec.FramesetCount() - int(r.stats.framesets.incomplete_kept));
+  if (full_speed) {
+    EXPECT_EQ(compared, 16 * rec.FramesetCount() - int(r.stats.framesets.incomplete_kept));
+  } else {
+    EXPECT_GE(compared, 1);
+  }
 
   // Into the session format and back: the demosaiced frames re-mosaic to the very same sensor data.
   SessionExportOptions eo;
   eo.session_dir = o.out_dir + "_session";
-  eo.frameset_count = 8;
+  eo.frameset_count = std::min(8, rec.FramesetCount());
   const SessionExportResult ex = ExportSession(rec, eo);
-  EXPECT_EQ(ex.frames_written, 8 * 16);
-  EXPECT_EQ(ex.frames_missing, 0);
   const Session session = Session::Open(eo.session_dir);
-  EXPECT_TRUE(session.Check().ok()) << session.Check().Summary();
-  EXPECT_EQ(session.info().frame_count, 8);
-  for (int k = 0; k < 8; ++k)
+  if (full_speed) {
+    EXPECT_EQ(ex.frames_written, 8 * 16);
+    EXPECT_EQ(ex.frames_missing, 0);
+    EXPECT_TRUE(session.Check().ok()) << session.Check().Summary();
+    EXPECT_EQ(session.info().frame_count, 8);
+  } else {
+    // Gaps between the framesets, and failed slots, are missing frames of the session.
+    EXPECT_EQ(ex.frames_written + ex.frames_missing, 16 * session.info().frame_count);
+    EXPECT_EQ(session.Check().frames_present, ex.frames_written);
+  }
+  for (int k = 0; k < session.info().frame_count; ++k)
     for (int c = 0; c < 16; c += 5) {
       const cv::Mat frame = session.ReadFrame(c, session.first_frame() + k);
+      if (!full_speed && frame.empty()) continue;  // a missing frame (counted above)
       ASSERT_FALSE(frame.empty());
       BgrToRaw(frame, PixelFormat::kBayerRG8, expected.data());
       ASSERT_EQ(expected, source(c, ex.first_seq + k)) << "session frame " << k << " camera " << c;
@@ -135,12 +161,12 @@ TEST(SimulatedStudio, Rgb8SessionEqualsTheSourceFramesExactly) {
   o.rig = rig;
   o.profile.pixel_format = PixelFormat::kRGB8;
   // Exactness, not rate, is tested here: a slow rate leaves the free-running fake cameras headroom
-  // on a loaded machine, so no frame time is missed.
-  o.profile.frame_rate = 10;
+  // on a loaded machine, so no frame time is missed; a slower build slows it as much, for the same.
+  o.profile.frame_rate = 10 / hullcap::testing::TimeScale();
   o.simulated = true;
   o.simulation = SyntheticStudio(rig);
   o.max_framesets = 12;
-  o.seconds = 5;
+  o.seconds = 5 * hullcap::testing::TimeScale();  // a limit: the 12 framesets end it
   o.writer.fsync = FsyncPolicy::kNone;
   const RecordResult r = Record(o);
   ASSERT_EQ(r.status, RecordStatus::kComplete) << r.message;
@@ -257,7 +283,7 @@ TEST(SimulatedStudio, LiveHookSeesEveryFramesetInBgr) {
   o.simulated = true;
   o.simulation = SyntheticStudio(rig);
   o.max_framesets = 20;
-  o.seconds = 5;
+  o.seconds = 5 * hullcap::testing::TimeScale();  // a limit: the 20 framesets end it
   o.live_hook_every_frameset = true;
   int calls = 0, mismatched = 0;
   std::vector<std::uint8_t> a(FrameBytes(160, 120, PixelFormat::kBayerGB8)), b(a.size());
@@ -354,7 +380,7 @@ TEST(SimulatedStudio, AReadOnlyFolderIsRefusedAndNothingIsLost) {
   ASSERT_TRUE(MountTmpfs(mnt, "size=128m"));
   RecordOptions o = SimulatedMono8Recording(mnt + "/rec");
   o.max_framesets = 5;
-  o.seconds = 5;
+  o.seconds = 5 * hullcap::testing::TimeScale();  // a limit: the 5 framesets end it
   const RecordResult first = Record(o);
   ASSERT_TRUE(first.ok()) << first.message;
   ASSERT_EQ(::mount("tmpfs", mnt.c_str(), "tmpfs", MS_REMOUNT | MS_RDONLY, nullptr), 0) << std::strerror(errno);

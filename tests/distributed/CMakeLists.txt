@@ -11,7 +11,7 @@ hullcap_add_test(distributed_test
   SOURCES frame_ledger_test.cpp frame_schedule_test.cpp wire_format_test.cpp
           frame_runner_test.cpp session_digest_stage_test.cpp
   DEPS hullcap_distributed_probe nlohmann_json::nlohmann_json opencv_core
-  LABELS distributed)
+  LABELS distributed TSAN_PARALLEL_LOOPS)
 if(HULLCAP_WITH_MPI)
   # Runs distributed_probe under mpirun: 3 ranks on this machine, compared with one process.
   hullcap_add_test(distributed_mpi_test SOURCES distributed_mpi_test.cpp

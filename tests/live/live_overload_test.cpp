@@ -10,6 +10,7 @@
 #include "icp/track_stage.h"
 #include "session/session.h"
 #include "tests/live/live_take.h"
+#include "tests/support/time_scale.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -145,9 +146,10 @@ TEST(LiveOverload, AtOneAndAHalfTimesItsRateItDropsWholeFramesetsWithBoundedLate
   }
 
   // Latency: an admitted frame waits behind at most max_in_flight - 1 frames, each of which takes
-  // no longer than its three stages; 50 ms for the threads' hand-offs on a busy machine.
+  // no longer than its three stages; 50 ms for the threads' hand-offs on a busy machine (scaled in a
+  // slower build).
   const double per_frame_max = r.key_ms.max + r.carve_ms.max + r.track_ms.max;
-  const double bound = o.max_in_flight * per_frame_max + 50;
+  const double bound = o.max_in_flight * per_frame_max + 50 * hullcap::testing::TimeScale();
   EXPECT_LE(r.latency_ms.p95, bound) << "latency p95 " << r.latency_ms.p95 << " ms, stages at most " << per_frame_max
                                      << " ms a frame";
 
