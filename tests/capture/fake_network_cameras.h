@@ -43,13 +43,17 @@ inline std::string FakeGigeUnavailableReason() {
 // The camera processes, stopped (by their pids) when this ends.
 class FakeNetworkCameras {
  public:
-  explicit FakeNetworkCameras(int n) {
+  // lost_per_thousand > 0: each camera drops that share of its stream packets (the tool's -r).
+  explicit FakeNetworkCameras(int n, int lost_per_thousand = 0) {
     for (int i = 0; i < n; ++i) {
       const pid_t pid = ::fork();
       if (pid == 0) {
         ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the test
-        const std::string a = FakeGigeAddress(i), s = FakeGigeSerial(i);
-        ::execlp(FakeGigeTool(), FakeGigeTool(), "-i", a.c_str(), "-s", s.c_str(), (char*)nullptr);
+        const std::string a = FakeGigeAddress(i), s = FakeGigeSerial(i), r = std::to_string(lost_per_thousand);
+        if (lost_per_thousand > 0)
+          ::execlp(FakeGigeTool(), FakeGigeTool(), "-i", a.c_str(), "-s", s.c_str(), "-r", r.c_str(), (char*)nullptr);
+        else
+          ::execlp(FakeGigeTool(), FakeGigeTool(), "-i", a.c_str(), "-s", s.c_str(), (char*)nullptr);
         ::_exit(127);
       }
       pids_.push_back(pid);
@@ -63,7 +67,7 @@ class FakeNetworkCameras {
   FakeNetworkCameras(const FakeNetworkCameras&) = delete;
   FakeNetworkCameras& operator=(const FakeNetworkCameras&) = delete;
 
-  // Sends `sig` to camera i's process (SIGKILL: it vanishes).
+  // Sends `sig` to camera i's process (SIGKILL: it vanishes; SIGSTOP/SIGCONT: it freezes, resumes).
   void Signal(int i, int sig) const { ::kill(pids_[std::size_t(i)], sig); }
   // Waits until all answer discovery; returns how many did.
   int WaitForDiscovery(double seconds) const {

@@ -8,6 +8,7 @@
 #include "capture/recording_reader.h"
 #include "session/session.h"
 
+#include "fake_network_cameras.h"
 #include "namespace_runner.h"
 #include "common/input_error.h"
 #include "test_rig.h"
@@ -36,7 +37,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kCameras = 4;
-const char* kTool = "arv-fake-gv-camera-0.8";
 
 std::string FreshDir(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("hullcap_gige_" + name + "_" + std::to_string(::getpid()));
@@ -44,68 +44,17 @@ std::string FreshDir(const std::string& name) {
   return p.string();
 }
 
-std::string Serial(int i) { return "HCNET-0" + std::to_string(i); }
-std::string Address(int i) { return "127.0.0." + std::to_string(11 + i); }
-
-// The fake cameras, one process each, stopped (by their pids) when the fixture ends.
-class FakeNetworkCameras {
- public:
-  FakeNetworkCameras(int n, int lost_per_thousand) {
-    for (int i = 0; i < n; ++i) {
-      const pid_t pid = ::fork();
-      if (pid == 0) {
-        ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the test
-        const std::string a = Address(i), s = Serial(i), r = std::to_string(lost_per_thousand);
-        if (lost_per_thousand > 0)
-          ::execlp(kTool, kTool, "-i", a.c_str(), "-s", s.c_str(), "-r", r.c_str(), (char*)nullptr);
-        else
-          ::execlp(kTool, kTool, "-i", a.c_str(), "-s", s.c_str(), (char*)nullptr);
-        ::_exit(127);
-      }
-      pids_.push_back(pid);
-    }
-  }
-  ~FakeNetworkCameras() {
-    for (pid_t p : pids_) ::kill(p, SIGTERM);
-    for (pid_t p : pids_) ::kill(p, SIGCONT);  // a stopped camera must see its SIGTERM
-    for (pid_t p : pids_) ::waitpid(p, nullptr, 0);
-  }
-  // Sends `sig` to camera i's process (SIGKILL: it vanishes; SIGSTOP/SIGCONT: it freezes, resumes).
-  void Signal(int i, int sig) const { ::kill(pids_[std::size_t(i)], sig); }
-  // Waits until all answer discovery; returns how many did.
-  int WaitForDiscovery(double seconds) const {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    int found = 0;
-    while (std::chrono::steady_clock::now() < end) {
-      std::set<std::string> serials;
-      for (const DeviceInfo& d : DiscoverDevices()) serials.insert(d.serial);
-      found = 0;
-      for (int i = 0; i < int(pids_.size()); ++i) found += serials.count(Serial(i)) > 0;
-      if (found == int(pids_.size())) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    }
-    return found;
-  }
-
- private:
-  std::vector<pid_t> pids_;
-};
+using testing::FakeGigeSerial;
+using testing::FakeNetworkCameras;
 
 // Inside the namespace: loopback up, one address per camera.
-void SetUpLoopback(int n) {
-  ASSERT_EQ(testing::Shell("ip link set lo up"), 0);
-  for (int i = 0; i < n; ++i) ASSERT_EQ(testing::Shell("ip addr add " + Address(i) + "/8 dev lo"), 0);
-}
+void SetUpLoopback(int n) { ASSERT_TRUE(testing::SetUpFakeGigeLoopback(n)); }
 
 bool RunInNetworkNamespace() {
   if (testing::InTestNamespace()) return false;  // we are the child: run the body
-  const std::string why = testing::NamespaceUnavailableReason("n");
+  const std::string why = testing::FakeGigeUnavailableReason();
   if (!why.empty()) {
     std::printf("skipped: %s\n", why.c_str());
-    return true;
-  }
-  if (testing::Shell(std::string("command -v ") + kTool + " >/dev/null 2>&1") != 0) {
-    std::printf("skipped: %s (package aravis-tools) is not installed\n", kTool);
     return true;
   }
   EXPECT_EQ(testing::RunCurrentTestInNamespace("n"), 0);
@@ -114,7 +63,7 @@ bool RunInNetworkNamespace() {
 
 Rig NetworkRig(int n) {
   Rig rig = testing::SmallRig(n, 640, 480);
-  for (int i = 0; i < n; ++i) rig.cameras[std::size_t(i)].serial = Serial(i);
+  for (int i = 0; i < n; ++i) rig.cameras[std::size_t(i)].serial = FakeGigeSerial(i);
   return rig;
 }
 
@@ -166,9 +115,9 @@ TEST(GigeLoopback, DiscoversConfiguresTriggersAndRecordsOneFramePerTrigger) {
     ADD_FAILURE() << "a missing camera must be refused";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find(bigger.cameras[kCameras].name + " (serial " + Serial(kCameras) + ")"), std::string::npos) << m;
+    EXPECT_NE(m.find(bigger.cameras[kCameras].name + " (serial " + FakeGigeSerial(kCameras) + ")"), std::string::npos) << m;
   }
-  EXPECT_NE(MatchRig(bigger, devices).MissingSentence(bigger.name).find(Serial(kCameras)), std::string::npos);
+  EXPECT_NE(MatchRig(bigger, devices).MissingSentence(bigger.name).find(FakeGigeSerial(kCameras)), std::string::npos);
 
   RecordOptions o;
   o.out_dir = FreshDir("triggered");
@@ -338,8 +287,8 @@ void ExpectLossRecorded(const RecordOptions& o, const LostCameraRun& run, int lo
   ASSERT_EQ(r.stats.lost.size(), 1u) << r.message;
   const CameraLoss& loss = r.stats.lost[0];
   EXPECT_EQ(loss.name, name);
-  EXPECT_EQ(loss.serial, Serial(lost));
-  const std::string where = "camera " + name + " (serial " + Serial(lost) + ") was lost at frameset " + std::to_string(loss.at_seq);
+  EXPECT_EQ(loss.serial, FakeGigeSerial(lost));
+  const std::string where = "camera " + name + " (serial " + FakeGigeSerial(lost) + ") was lost at frameset " + std::to_string(loss.at_seq);
   ASSERT_EQ(run.notices.size(), 1u);
   EXPECT_NE(run.notices[0].find(where), std::string::npos) << run.notices[0];
   EXPECT_NE(r.message.find(where), std::string::npos) << r.message;
@@ -442,7 +391,9 @@ TEST(GigeLoopback, AKilledCameraIsReportedAndTheOthersRecordOn) {
   int key_missing = 0;
   for (const auto& f : keying["cameras"][lost]["frames"]) {
     const bool missing = std::find(f["flags"].begin(), f["flags"].end(), "missing") != f["flags"].end();
-    if (f["frame"].get<int>() >= first_frame + at) EXPECT_TRUE(missing) << "keyer, frame " << f["frame"];
+    if (f["frame"].get<int>() >= first_frame + at) {
+      EXPECT_TRUE(missing) << "keyer, frame " << f["frame"];
+    }
     key_missing += missing;
   }
   EXPECT_EQ(key_missing, flagged);
