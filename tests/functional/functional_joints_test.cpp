@@ -38,11 +38,23 @@ std::vector<TrialFrame> Trial(const sim::Performer& p, int count, int step) {
   return frames;
 }
 
+// The default performer's scan (its true hull and joints) and the template built from it.
+struct DefaultScan {
+  testing::TrueScan scan;
+  TemplateBuildResult built;
+};
+DefaultScan ScanOf(const sim::Performer& performer) {
+  DefaultScan d{testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0)), {}};
+  const SurfaceCloud surface = ExtractSurface(d.scan.hull);
+  d.built = BuildTemplateFromScan(d.scan.hull, surface.points, surface.normals);
+  return d;
+}
+
 TEST(FunctionalJoints, MisplacedJointsMoveTowardsTheTruth) {
   const sim::Performer performer{sim::PerformerOptions{}};
-  const testing::TrueScan scan = testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0));
-  const SurfaceCloud surface = ExtractSurface(scan.hull);
-  const TemplateBuildResult built = BuildTemplateFromScan(scan.hull, surface.points, surface.normals);
+  const DefaultScan d = ScanOf(performer);
+  const testing::TrueScan& scan = d.scan;
+  const TemplateBuildResult& built = d.built;
   ASSERT_TRUE(built.ok()) << built.reason;
   // The seed: left elbow 3 cm down its arm, right knee 3 cm up its thigh, left hip 2.5 cm high (the
   // hinges moved across their axes: a hinge does not show where along its axis its centre is).
@@ -68,7 +80,9 @@ TEST(FunctionalJoints, MisplacedJointsMoveTowardsTheTruth) {
     EXPECT_LT(after, 0.015) << HumanoidJointName(j);
   }
   for (const FunctionalJoint& f : r.joints)
-    if (f.moved) EXPECT_LE(f.rms_after, f.rms_before + 1e-9) << f.name;
+    if (f.moved) {
+      EXPECT_LE(f.rms_after, f.rms_before + 1e-9) << f.name;
+    }
   EXPECT_EQ(r.body_template.Check(), "");
   EXPECT_GE(r.inlier_after, r.inlier_before - 0.01);
 }
@@ -78,9 +92,9 @@ TEST(FunctionalJoints, MisplacedJointsMoveTowardsTheTruth) {
 // standard error allowed below what the trial can reach leaves every joint where it was.
 TEST(FunctionalJoints, HipsKeepTheScansWidthHingesTheirAxisAndNoisyDirectionsAreHeld) {
   const sim::Performer performer{sim::PerformerOptions{}};
-  const testing::TrueScan scan = testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0));
-  const SurfaceCloud surface = ExtractSurface(scan.hull);
-  const TemplateBuildResult built = BuildTemplateFromScan(scan.hull, surface.points, surface.normals);
+  const DefaultScan d = ScanOf(performer);
+  const testing::TrueScan& scan = d.scan;
+  const TemplateBuildResult& built = d.built;
   ASSERT_TRUE(built.ok()) << built.reason;
   const Eigen::Vector3d across = built.body_template.up.cross(built.body_template.forward).normalized();
   const BodyTemplate seed = WithMovedJoints(built.body_template, {{J::kLeftUpLeg, 0.02 * across + Eigen::Vector3d(0, 0, 0.025)}});
@@ -126,9 +140,8 @@ TEST(FunctionalJoints, HipsKeepTheScansWidthHingesTheirAxisAndNoisyDirectionsAre
 
 TEST(FunctionalJoints, StillTrialKeepsTheTemplate) {
   const sim::Performer performer{sim::PerformerOptions{}};
-  const testing::TrueScan scan = testing::MakeTrueScan(performer, sim::MotionPose(sim::Motion::kScanPose, performer, 0));
-  const SurfaceCloud surface = ExtractSurface(scan.hull);
-  const TemplateBuildResult built = BuildTemplateFromScan(scan.hull, surface.points, surface.normals);
+  const DefaultScan d = ScanOf(performer);
+  const TemplateBuildResult& built = d.built;
   ASSERT_TRUE(built.ok()) << built.reason;
   std::vector<TrialFrame> still;
   OccupancyGrid occ;

@@ -51,20 +51,27 @@ OccupancyGrid Voxelise(const SyntheticBody& body, const BodyPose& pose, double v
   return g;
 }
 
-// A three-frame session: frame 0 as surface points (PLY), frame 1 as an occupancy hull (.occ), frame 2
-// without a hull. Every pose file and the summary are written; the two hulls are tracked, the third
-// frame is failed with a reason that names it, and the pose files read back.
-TEST(TrackSession, TracksEveryFrameAndFlagsAMissingHull) {
-  const fs::path dir = fs::temp_directory_path() / "hullcap_track_session_test";
+// An empty three-frame performance session in `dir` (made afresh) and the synthetic body's template
+// in it; returns the template's path.
+std::string MakeThreeFrameSession(const fs::path& dir, const SyntheticBody& body) {
   fs::remove_all(dir);
   SessionInfo info;
   info.kind = SessionKind::kPerformance;
   info.frame_count = 3;
   SessionWriter writer(dir.string(), info, MakeRingRig(RingRigOptions{}));
   writer.Finish();
-  const SyntheticBody body = MakeSyntheticBody();
   const std::string template_path = (dir / "template.json").string();
   SaveTemplate(MakeSyntheticTemplate(body), template_path);
+  return template_path;
+}
+
+// A three-frame session: frame 0 as surface points (PLY), frame 1 as an occupancy hull (.occ), frame 2
+// without a hull. Every pose file and the summary are written; the two hulls are tracked, the third
+// frame is failed with a reason that names it, and the pose files read back.
+TEST(TrackSession, TracksEveryFrameAndFlagsAMissingHull) {
+  const fs::path dir = fs::temp_directory_path() / "hullcap_track_session_test";
+  const SyntheticBody body = MakeSyntheticBody();
+  const std::string template_path = MakeThreeFrameSession(dir, body);
 
   std::mt19937 rng(17);
   std::vector<BodyPose> truth;
@@ -133,15 +140,8 @@ TEST(TrackSession, TracksEveryFrameAndFlagsAMissingHull) {
 // partly outside the volume; a frame that fits well is left as it is.
 TEST(TrackStage, APoorFrameAtTheVolumesSideSaysThePerformerWasPartlyOutside) {
   const fs::path dir = fs::temp_directory_path() / "hullcap_track_cut_test";
-  fs::remove_all(dir);
-  SessionInfo info;
-  info.kind = SessionKind::kPerformance;
-  info.frame_count = 3;
-  SessionWriter writer(dir.string(), info, MakeRingRig(RingRigOptions{}));
-  writer.Finish();
   const SyntheticBody body = MakeSyntheticBody();
-  const std::string template_path = (dir / "template.json").string();
-  SaveTemplate(MakeSyntheticTemplate(body), template_path);
+  const std::string template_path = MakeThreeFrameSession(dir, body);
   std::mt19937 rng(5);
   const BodyPose pose = RandomPose(body, RandomPoseOptions{}, rng);
   const TemplateSurface whole = SampleSyntheticSurface(body, pose, 0.01, 5);
