@@ -6,7 +6,7 @@ hullcap_add_test(app_commands_test SOURCES app_commands_test.cpp command_run.cpp
 target_compile_definitions(app_commands_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
 add_dependencies(app_commands_test hullcap)
 # Each writing command killed at random points, or stopped by a full disk, then run again.
-hullcap_add_test(interrupted_commands_test SOURCES interrupted_commands_test.cpp ../capture/namespace_runner.cpp
+hullcap_add_test(interrupted_commands_test SOURCES interrupted_commands_test.cpp folder_contents.cpp ../capture/namespace_runner.cpp
                  DEPS nlohmann_json::nlohmann_json TIMEOUT 600 LABELS faults)
 target_compile_definitions(interrupted_commands_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
 add_dependencies(interrupted_commands_test hullcap)
@@ -39,7 +39,7 @@ target_compile_definitions(avatar_export_test PRIVATE HULLCAP_EXE="$<TARGET_FILE
   HULLCAP_PICTURE_DIR="${CMAKE_CURRENT_BINARY_DIR}/retargeting_pictures")
 add_dependencies(avatar_export_test hullcap)
 # hullcap batch with the stages chained in memory: the separate commands' files, resume after a kill.
-hullcap_add_test(batch_chain_test SOURCES batch_chain_test.cpp command_run.cpp
+hullcap_add_test(batch_chain_test SOURCES batch_chain_test.cpp command_run.cpp folder_contents.cpp
   DEPS nlohmann_json::nlohmann_json TIMEOUT 300 LABELS distributed)
 target_include_directories(batch_chain_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(batch_chain_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")

@@ -3,6 +3,7 @@
 // flagged, not fatal), its frame records must be the ones the separate commands accept as valid, and
 // a batch killed half-way and run again must end with the files of an uninterrupted one.
 #include "command_run.h"
+#include "folder_contents.h"
 
 #include "tests/distributed/process_helpers.h"
 
@@ -25,62 +26,15 @@ namespace {
 namespace fs = std::filesystem;
 using testing::CommandRun;
 using testing::Hullcap;
+using testing::Differences;
+using testing::FolderContents;
 using testing::Slurp;
 
 // Fields that differ between two runs of the same inputs: wall-clock times, and the fingerprints
 // (they hash the input files' modification times, which each run sets anew).
-bool IsRunSpecific(const std::string& key) {
-  return key == "created" || key == "seconds" || key == "fingerprint" ||
-         (key.size() > 3 && key.compare(key.size() - 3, 3, "_ms") == 0);
-}
+bool IsRunSpecific(const std::string& key) { return testing::IsTimingField(key) || key == "fingerprint"; }
 
-void DropRunSpecific(nlohmann::json& j) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end();) {
-      if (IsRunSpecific(it.key())) {
-        it = j.erase(it);
-      } else {
-        DropRunSpecific(*it);
-        ++it;
-      }
-    }
-  } else if (j.is_array()) {
-    for (auto& e : j) DropRunSpecific(e);
-  }
-}
-
-// Every file below dir (relative path -> content; JSON without run-specific fields, the folder's own
-// path replaced by "SESSION").
-std::map<std::string, std::string> Tree(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    std::string content = Slurp(e.path());
-    if (e.path().extension() == ".json") {
-      nlohmann::json j = nlohmann::json::parse(content, nullptr, false);
-      if (!j.is_discarded()) {
-        DropRunSpecific(j);
-        content = j.dump(1);
-      }
-    }
-    for (std::size_t at; (at = content.find(dir.string())) != std::string::npos;) content.replace(at, dir.string().size(), "SESSION");
-    out[fs::relative(e.path(), dir).string()] = std::move(content);
-  }
-  return out;
-}
-
-std::vector<std::string> Differences(const std::map<std::string, std::string>& expected,
-                                     const std::map<std::string, std::string>& got) {
-  std::vector<std::string> out;
-  for (const auto& [path, content] : expected) {
-    const auto it = got.find(path);
-    if (it == got.end()) out.push_back(path + " is missing");
-    else if (it->second != content) out.push_back(path + " differs");
-  }
-  for (const auto& [path, content] : got)
-    if (!expected.count(path)) out.push_back(path + " is extra");
-  return out;
-}
+FolderContents Tree(const fs::path& dir) { return testing::ReadFolderContents(dir, IsRunSpecific); }
 
 std::size_t FileCount(const fs::path& dir) {
   std::size_t n = 0;

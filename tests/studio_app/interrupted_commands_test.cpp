@@ -5,6 +5,7 @@
 //   with a sentence that says so, and run again once there is room.
 // Files are compared byte for byte, JSON files with their timings and creation times left out (they
 // differ between any two runs).
+#include "folder_contents.h"
 #include "../capture/namespace_runner.h"
 
 #include <gtest/gtest.h>
@@ -133,43 +134,8 @@ std::string KillPoint(int k, double at, std::size_t files) {
          (files == 0 ? "after " + std::to_string(at) + " s" : "once " + std::to_string(files) + " files were there") + ": ";
 }
 
-bool IsTiming(const std::string& key) {
-  return key == "created" || key == "seconds" ||
-         (key.size() > 3 && key.compare(key.size() - 3, 3, "_ms") == 0);
-}
-
-void DropTimings(nlohmann::json& j) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end();) {
-      if (IsTiming(it.key())) {
-        it = j.erase(it);
-      } else {
-        DropTimings(*it);
-        ++it;
-      }
-    }
-  } else if (j.is_array()) {
-    for (auto& e : j) DropTimings(e);
-  }
-}
-
-// Every file below dir (relative path → content; JSON without timings).
-std::map<std::string, std::string> Tree(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    std::string content = Slurp(e.path());
-    if (e.path().extension() == ".json") {
-      nlohmann::json j = nlohmann::json::parse(content, nullptr, false);
-      if (!j.is_discarded()) {
-        DropTimings(j);
-        content = j.dump(1);
-      }
-    }
-    out[fs::relative(e.path(), dir).string()] = std::move(content);
-  }
-  return out;
-}
+// Every file below dir (relative path -> content; JSON without timings).
+testing::FolderContents Tree(const fs::path& dir) { return testing::ReadFolderContents(dir, testing::IsTimingField); }
 
 // Copies what is in `from` into the existing folder `to`, keeping modification times: the stages'
 // frame records hold their inputs' times.
@@ -195,22 +161,6 @@ std::uintmax_t UsedBytes(const fs::path& dir) {
 
 std::string FormatKb(std::uintmax_t bytes) { return std::to_string((bytes + 1023) / 1024) + " kB"; }
 
-// Differences between two trees, one sentence each (empty when equal).
-std::vector<std::string> Differences(const std::map<std::string, std::string>& expected,
-                                     const std::map<std::string, std::string>& got) {
-  std::vector<std::string> out;
-  for (const auto& [path, content] : expected) {
-    auto it = got.find(path);
-    if (it == got.end()) {
-      out.push_back(path + " is missing");
-    } else if (it->second != content) {
-      out.push_back(path + " differs from the uninterrupted run");
-    }
-  }
-  for (const auto& [path, content] : got)
-    if (!expected.count(path)) out.push_back(path + " was left behind");
-  return out;
-}
 
 // The studio, small: an 8-camera 320x240 ring, a 3-frame scan and a 6-frame performance, each stage
 // run once so that every command has its inputs ready in a folder of its own. Made once per process,
@@ -303,7 +253,7 @@ class InterruptedCommands : public ::testing::Test {
       const std::size_t left = Tree(Work()).size();
       partial += killed && left > input_files && left < expected.size();  // it had written some of it
       ASSERT_EQ(Hullcap(args), 0) << "hullcap " << args << " again after kill " << k;
-      for (const std::string& d : Differences(expected, Tree(Work())))
+      for (const std::string& d : testing::Differences(expected, Tree(Work())))
         ADD_FAILURE() << stage << KillPoint(k, at, files) << d << " after the second run";
     };
     for (int k = 0; k < points; ++k) {
@@ -377,7 +327,7 @@ class InterruptedCommands : public ::testing::Test {
       // Room again (the same disk, grown): the command finishes the work.
       ASSERT_EQ(::mount("tmpfs", Work().c_str(), "tmpfs", MS_REMOUNT, "size=1g"), 0) << std::strerror(errno);
       EXPECT_EQ(Hullcap(args, err_file), 0) << stage << " again once the disk has room: " << Slurp(err_file);
-      for (const std::string& d : Differences(expected, Tree(Work())))
+      for (const std::string& d : testing::Differences(expected, Tree(Work())))
         ADD_FAILURE() << stage << " after a full disk at " << share * 100 << "% of its output: " << d;
       ASSERT_EQ(::umount(Work().c_str()), 0) << std::strerror(errno);
     }
