@@ -143,13 +143,18 @@ FrameOutcome TrackStage::Run(int frame) const {
   if (options_.from_previous)
     throw InputError("track: --from-previous starts each frame from the previous frame's pose, so its frames cannot "
                      "be computed independently; it runs in one process without the frame runner.");
-  const TrackedFrame t = Track(ReadHull(frame), nullptr, &workspaces_.local());
+  return RunOn(ReadHull(frame));
+}
+
+FrameOutcome TrackStage::RunOn(const HullSurfaceFrame& hull) const {
+  if (io_ != StageIo::kFiles) throw InputError("the track stage was built for frames in memory; it writes no files");
+  const TrackedFrame t = Track(hull, nullptr, &workspaces_.local());
   FrameOutcome outcome;
   outcome.outputs = {OutputPath(session_->dir(), WritePose(t))};
   outcome.record_json = TrackedFrameRecordJson(t);
   if (t.fit.status != FitStatus::kOk) {
     outcome.status = FrameStatus::kFlagged;
-    outcome.message = "track frame " + std::to_string(frame) + " " + ToString(t.fit.status) + ": " + t.fit.reason;
+    outcome.message = "track frame " + std::to_string(hull.frame) + " " + ToString(t.fit.status) + ": " + t.fit.reason;
   }
   return outcome;
 }

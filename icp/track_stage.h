@@ -64,6 +64,9 @@ class TrackStage final : public FrameStage {
   std::vector<std::string> output_dirs() const override { return {out_dir_}; }
   FrameInputs Inputs(int frame) const override;
   FrameOutcome Run(int frame) const override;
+  // Run() on a hull already in hand (hullcap batch hands over the one the carver has just written):
+  // the fit, its pose file and the frame's outcome.
+  FrameOutcome RunOn(const HullSurfaceFrame& hull) const;
   bool concurrent_frames() const override { return true; }  // FitFrame is single-threaded and pure
   void Finish(const std::vector<FrameRecord>& records) override;
 

@@ -7,8 +7,6 @@
 #include "session/session_layout.h"
 #include "studio_app/distributed/stage_task.h"
 
-#include <tbb/enumerable_thread_specific.h>
-
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -70,22 +68,6 @@ std::vector<CarveStage::KeyerVerdict> Verdicts(const keying::KeyStage& key, cons
   return out;
 }
 
-// The track stage's Run() on a hull in hand.
-FrameOutcome TrackFrame(const TrackStage& track, const HullSurfaceFrame& hull, FitWorkspace* workspace) {
-  const TrackedFrame t = track.Track(hull, nullptr, workspace);
-  FrameOutcome outcome;
-  outcome.outputs = {OutputPath(track.base_dir(), track.WritePose(t))};
-  outcome.record_json = TrackedFrameRecordJson(t);
-  if (t.fit.status != FitStatus::kOk) {
-    outcome.status = FrameStatus::kFlagged;
-    outcome.message = "track frame " + std::to_string(hull.frame) + " " + ToString(t.fit.status) + ": " + t.fit.reason;
-  }
-  return outcome;
-}
-
-struct TrackWorkspaces {
-  tbb::enumerable_thread_specific<FitWorkspace> local;  // one per thread that fits frames
-};
 }  // namespace
 
 bool ChainableNames(const std::string& prev, const std::string& next) {
@@ -129,7 +111,6 @@ distributed::ChainedTasks ChainTasks(const std::vector<BuiltStage>& stages) {
   auto carries = std::make_shared<std::vector<std::shared_ptr<SessionCarry>>>();
   for (std::size_t s = 0; s < sessions; ++s)
     carries->push_back(std::make_shared<SessionCarry>(stages[0].per_session[s]->frames()));
-  auto workspaces = std::make_shared<TrackWorkspaces>();
 
   distributed::ChainedTasks chain;
   for (std::size_t j = 0; j < stages.size(); ++j) {
@@ -182,12 +163,12 @@ distributed::ChainedTasks ChainTasks(const std::vector<BuiltStage>& stages) {
         };
       } else if (name == "track") {
         auto track = std::static_pointer_cast<TrackStage>(stage);
-        task.run = [track, carry, workspaces](int frame) {
+        task.run = [track, carry](int frame) {
           Carry& c = carry->At(frame);
           // Carved by an earlier run, or no surface file: read as the track stage reads it.
           const HullSurfaceFrame hull = c.hull ? std::move(*c.hull) : track->ReadHull(frame);
           c.hull.reset();
-          return TrackFrame(*track, hull, &workspaces->local.local());
+          return track->RunOn(hull);
         };
       }
       step.push_back(std::move(tf));
