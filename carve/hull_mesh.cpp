@@ -41,17 +41,8 @@ void SmoothAxis(std::vector<float>& v, const Eigen::Vector3i& n, int axis) {
 HullMesh MeshHull(const OccupancyGrid& occupancy, int smoothing) {
   HullMesh mesh;
   const VoxelGrid& g = occupancy.grid;
-  Eigen::Vector3i lo(g.dims), hi(-1, -1, -1);
-  for (int k = 0; k < g.dims.z(); ++k)
-    for (int j = 0; j < g.dims.y(); ++j) {
-      const std::uint8_t* row = occupancy.occupied.data() + g.Index(0, j, k);
-      for (int i = 0; i < g.dims.x(); ++i)
-        if (row[i]) {
-          lo = lo.cwiseMin(Eigen::Vector3i(i, j, k));
-          hi = hi.cwiseMax(Eigen::Vector3i(i, j, k));
-        }
-    }
-  if (hi.x() < 0) return mesh;
+  Eigen::Vector3i lo, hi;
+  if (!occupancy.OccupiedBounds(&lo, &hi)) return mesh;
   smoothing = std::clamp(smoothing, 0, 4);
   // Sub-volume around the hull, padded so the smoothed field is 0 on its border (closed surface).
   const int pad = smoothing + 2;

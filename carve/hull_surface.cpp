@@ -18,13 +18,26 @@ SurfaceCloud ExtractSurface(const OccupancyGrid& occupancy) {
   for (int dz = -R; dz <= R; ++dz)
     for (int dy = -R; dy <= R; ++dy)
       for (int dx = -R; dx <= R; ++dx) weight[dz + R][dy + R][dx + R] = std::exp(-0.5f * float(dx * dx + dy * dy + dz * dz));
-  std::vector<SurfaceCloud> slices(static_cast<std::size_t>(std::max(nz, 0)));
+  // The window as index offsets and weighted steps, in the same order (the same sums) as above.
+  constexpr int kWindow = (2 * R + 1) * (2 * R + 1) * (2 * R + 1);
+  std::ptrdiff_t offset[kWindow];
+  Eigen::Vector3f step[kWindow];
+  for (int dz = -R, m = 0; dz <= R; ++dz)
+    for (int dy = -R; dy <= R; ++dy)
+      for (int dx = -R; dx <= R; ++dx, ++m) {
+        offset[m] = dx + std::ptrdiff_t(nx) * (dy + std::ptrdiff_t(ny) * dz);
+        step[m] = weight[dz + R][dy + R][dx + R] * Eigen::Vector3f(float(dx), float(dy), float(dz));
+      }
+  // Only the occupied voxels' box is scanned (a few per cent of the capture volume).
+  Eigen::Vector3i lo, hi;
+  if (!occupancy.OccupiedBounds(&lo, &hi)) return SurfaceCloud{};
+  std::vector<SurfaceCloud> slices(static_cast<std::size_t>(hi.z() - lo.z() + 1));
   const float half = 0.5f * float(g.voxel_size);
-  tbb::parallel_for(0, nz, [&](int k) {
-    SurfaceCloud& out = slices[std::size_t(k)];
-    for (int j = 0; j < ny; ++j) {
+  tbb::parallel_for(lo.z(), hi.z() + 1, [&](int k) {
+    SurfaceCloud& out = slices[std::size_t(k - lo.z())];
+    for (int j = lo.y(); j <= hi.y(); ++j) {
       const std::uint8_t* row = occ + g.Index(0, j, k);
-      for (int i = 0; i < nx; ++i) {
+      for (int i = lo.x(); i <= hi.x(); ++i) {
         if (!row[i]) continue;
         const int ex = (1 - at(i + 1, j, k)) - (1 - at(i - 1, j, k));
         const int ey = (1 - at(i, j + 1, k)) - (1 - at(i, j - 1, k));
@@ -34,12 +47,16 @@ SurfaceCloud ExtractSurface(const OccupancyGrid& occupancy) {
         if (!surface) continue;
         Eigen::Vector3f grad = Eigen::Vector3f::Zero();
         const bool interior = i >= R && j >= R && k >= R && i + R < nx && j + R < ny && k + R < nz;
-        for (int dz = -R; dz <= R; ++dz)
-          for (int dy = -R; dy <= R; ++dy)
-            for (int dx = -R; dx <= R; ++dx) {
-              const int o = interior ? occ[g.Index(i + dx, j + dy, k + dz)] != 0 : at(i + dx, j + dy, k + dz);
-              if (o) grad += weight[dz + R][dy + R][dx + R] * Eigen::Vector3f(float(dx), float(dy), float(dz));
-            }
+        if (interior) {
+          const std::uint8_t* centre = occ + g.Index(i, j, k);
+          for (int m = 0; m < kWindow; ++m)
+            if (centre[offset[m]]) grad += step[m];
+        } else {
+          for (int dz = -R; dz <= R; ++dz)
+            for (int dy = -R; dy <= R; ++dy)
+              for (int dx = -R; dx <= R; ++dx)
+                if (at(i + dx, j + dy, k + dz)) grad += weight[dz + R][dy + R][dx + R] * Eigen::Vector3f(float(dx), float(dy), float(dz));
+        }
         Eigen::Vector3f n = -grad;
         if (n.squaredNorm() < 1e-6f) n = Eigen::Vector3f(float(ex), float(ey), float(ez));
         if (n.squaredNorm() < 1e-6f) n = Eigen::Vector3f::UnitZ();  // isolated voxel: any direction is outward

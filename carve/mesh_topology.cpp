@@ -17,15 +17,16 @@ MeshTopology AnalyseMesh(const HullMesh& mesh) {
   MeshTopology t;
   t.vertices = std::int64_t(mesh.vertices.size());
   t.triangles = std::int64_t(mesh.triangles.size());
-  // Directed half-edges (a, b) packed into 64 bits; sorted by undirected key to count uses.
+  // Directed half-edges grouped by their undirected edge: bucketed by the lower vertex (a counting
+  // sort, linear in the mesh), then ordered by the higher one within the bucket (a few entries).
   struct HalfEdge {
-    std::uint64_t key;  // min << 32 | max
-    bool forward;       // a < b
+    std::uint32_t high;  // max(a, b)
+    bool forward;        // a < b
     int triangle;
   };
-  std::vector<HalfEdge> half;
-  half.reserve(mesh.triangles.size() * 3);
-  std::vector<char> used(mesh.vertices.size(), 0);
+  const std::size_t nv = mesh.vertices.size();
+  std::vector<std::uint32_t> start(nv + 1, 0);
+  std::vector<char> used(nv, 0);
   double volume6 = 0, area2 = 0;
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     const Eigen::Vector3i& tri = mesh.triangles[f];
@@ -33,7 +34,7 @@ MeshTopology AnalyseMesh(const HullMesh& mesh) {
     for (int e = 0; e < 3; ++e) {
       const std::uint32_t a = std::uint32_t(tri[e]), b = std::uint32_t(tri[(e + 1) % 3]);
       used[a] = used[b] = 1;
-      half.push_back({(std::uint64_t(std::min(a, b)) << 32) | std::max(a, b), a < b, int(f)});
+      ++start[std::min(a, b) + 1];
     }
     const Eigen::Vector3d p0 = mesh.vertices[tri[0]].cast<double>(), p1 = mesh.vertices[tri[1]].cast<double>(),
                           p2 = mesh.vertices[tri[2]].cast<double>();
@@ -43,24 +44,39 @@ MeshTopology AnalyseMesh(const HullMesh& mesh) {
   t.area_m2 = 0.5 * area2;
   t.volume_m3 = volume6 / 6.0;
   t.unused_vertices = std::count(used.begin(), used.end(), 0);
-  std::sort(half.begin(), half.end(), [](const HalfEdge& a, const HalfEdge& b) { return a.key < b.key; });
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<HalfEdge> half(mesh.triangles.size() * 3);
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t a = std::uint32_t(mesh.triangles[f][e]), b = std::uint32_t(mesh.triangles[f][(e + 1) % 3]);
+        half[fill[std::min(a, b)]++] = {std::max(a, b), a < b, int(f)};
+      }
+  }
   std::vector<int> parent(mesh.triangles.size());
   std::iota(parent.begin(), parent.end(), 0);
-  for (std::size_t i = 0; i < half.size();) {
-    std::size_t j = i;
-    int forward = 0;
-    while (j < half.size() && half[j].key == half[i].key) {
-      forward += half[j].forward;
-      const int a = Find(parent, half[i].triangle), b = Find(parent, half[j].triangle);
-      if (a != b) parent[a] = b;
-      ++j;
+  for (std::size_t v = 0; v < nv; ++v) {
+    HalfEdge* b0 = half.data() + start[v];
+    HalfEdge* b1 = half.data() + start[v + 1];
+    for (HalfEdge* x = b0 + 1; x < b1; ++x)  // insertion sort: a bucket holds a vertex's few edges
+      for (HalfEdge* y = x; y > b0 && (y - 1)->high > y->high; --y) std::swap(*(y - 1), *y);
+    for (HalfEdge* i = b0; i < b1;) {
+      HalfEdge* j = i;
+      int forward = 0;
+      while (j < b1 && j->high == i->high) {
+        forward += j->forward;
+        const int a = Find(parent, i->triangle), b = Find(parent, j->triangle);
+        if (a != b) parent[a] = b;
+        ++j;
+      }
+      const std::ptrdiff_t uses = j - i;
+      ++t.edges;
+      if (uses == 1) ++t.boundary_edges;
+      else if (uses > 2) ++t.non_manifold_edges;
+      else if (forward != 1) ++t.misoriented_edges;
+      i = j;
     }
-    const std::size_t uses = j - i;
-    ++t.edges;
-    if (uses == 1) ++t.boundary_edges;
-    else if (uses > 2) ++t.non_manifold_edges;
-    else if (forward != 1) ++t.misoriented_edges;
-    i = j;
   }
   for (std::size_t f = 0; f < parent.size(); ++f) t.components += Find(parent, int(f)) == int(f);
   t.euler_characteristic = int(t.vertices - t.unused_vertices - t.edges + t.triangles);

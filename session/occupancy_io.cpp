@@ -10,29 +10,76 @@
 
 namespace hullcap {
 
-std::int64_t OccupancyGrid::OccupiedCount() const {
-  std::int64_t n = 0;
-  for (std::uint8_t v : occupied) n += v != 0;
+namespace {
+
+// Eight voxels at a time (a hull fills a few per cent of the capture volume's grid, so scans are
+// mostly over empty space): the high bit of each byte of the result is set where the byte is not 0.
+inline std::uint64_t NonZeroBytes(const std::uint8_t* p) {
+  std::uint64_t w;
+  std::memcpy(&w, p, 8);
+  constexpr std::uint64_t low7 = 0x7F7F7F7F7F7F7F7FULL;
+  return (((w & low7) + low7) | w) & ~low7;
+}
+
+// The first index in [from, n) whose voxel is (occupied) or is not (!occupied) set; n if none.
+std::size_t NextWhere(const std::uint8_t* v, std::size_t from, std::size_t n, bool occupied) {
+  std::size_t i = from;
+  for (; i + 8 <= n; i += 8) {
+    const std::uint64_t m = occupied ? NonZeroBytes(v + i) : ~NonZeroBytes(v + i) & ~0x7F7F7F7F7F7F7F7FULL;
+    if (m) return i + std::size_t(__builtin_ctzll(m) >> 3);
+  }
+  for (; i < n; ++i)
+    if ((v[i] != 0) == occupied) return i;
   return n;
+}
+
+}  // namespace
+
+std::int64_t OccupancyGrid::OccupiedCount() const {
+  const std::uint8_t* v = occupied.data();
+  const std::size_t n = occupied.size();
+  std::int64_t count = 0;
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) count += __builtin_popcountll(NonZeroBytes(v + i));
+  for (; i < n; ++i) count += v[i] != 0;
+  return count;
+}
+
+bool OccupancyGrid::OccupiedBounds(Eigen::Vector3i* lo, Eigen::Vector3i* hi) const {
+  const int nx = grid.dims.x(), ny = grid.dims.y(), nz = grid.dims.z();
+  *lo = Eigen::Vector3i(nx, ny, nz);
+  *hi = Eigen::Vector3i(-1, -1, -1);
+  if (std::int64_t(occupied.size()) != grid.Count() || nx <= 0) return false;
+  const std::uint8_t* v = occupied.data();
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const std::size_t row = std::size_t(grid.Index(0, j, k));
+      const std::size_t first = NextWhere(v, row, row + std::size_t(nx), true);
+      if (first == row + std::size_t(nx)) continue;
+      std::size_t last = row + std::size_t(nx) - 1;
+      while (!v[last]) --last;
+      *lo = lo->cwiseMin(Eigen::Vector3i(int(first - row), j, k));
+      *hi = hi->cwiseMax(Eigen::Vector3i(int(last - row), j, k));
+    }
+  return hi->x() >= 0;
 }
 
 void SaveOccupancy(const OccupancyGrid& occ, const std::string& path) {
   if (std::int64_t(occ.occupied.size()) != occ.grid.Count())
     throw InputError("occupancy for '" + path + "' has " + std::to_string(occ.occupied.size()) +
                      " voxels but its grid has " + std::to_string(occ.grid.Count()));
+  // Runs alternate empty/occupied from empty; a run may be empty only as the first one.
   std::vector<std::uint32_t> runs;
-  std::uint8_t state = 0;
-  std::uint32_t run = 0;
-  for (std::uint8_t v : occ.occupied) {
-    const std::uint8_t b = v != 0;
-    if (b != state) {
-      runs.push_back(run);
-      run = 0;
-      state = b;
-    }
-    ++run;
+  const std::uint8_t* v = occ.occupied.data();
+  const std::size_t n = occ.occupied.size();
+  bool occupied = false;
+  for (std::size_t at = 0;;) {
+    const std::size_t next = NextWhere(v, at, n, !occupied);
+    runs.push_back(std::uint32_t(next - at));
+    if (next == n) break;
+    at = next;
+    occupied = !occupied;
   }
-  runs.push_back(run);
   nlohmann::json header;
   const auto& g = occ.grid;
   header["origin"] = {g.origin.x(), g.origin.y(), g.origin.z()};

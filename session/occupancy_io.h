@@ -14,6 +14,8 @@ struct OccupancyGrid {
   VoxelGrid grid;
   std::vector<std::uint8_t> occupied;  // grid.Count() bytes, 1 = occupied, indexed as VoxelGrid::Index
   std::int64_t OccupiedCount() const;
+  // The occupied voxels' index box (inclusive); false, with *lo > *hi, when none is occupied.
+  bool OccupiedBounds(Eigen::Vector3i* lo, Eigen::Vector3i* hi) const;
 };
 
 // Binary file: the line "hullcap-occupancy/1\n", one line of JSON header

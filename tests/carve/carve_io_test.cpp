@@ -42,6 +42,52 @@ CarveResult SphereHull() {
   return CarveFrameset(cache.rig(), cache.Render(s), CarveOptions{});
 }
 
+// Edge counts on meshes small enough to count by hand: a closed tetrahedron, the same with a face
+// removed (three boundary edges), with a face flipped (three misoriented edges), with a fin on one
+// edge (non-manifold), two separate tetrahedra (two components), and an unused vertex.
+TEST(MeshTopology, CountsEdgesAndComponentsOfSmallMeshes) {
+  HullMesh tet;
+  tet.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  tet.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  MeshTopology t = AnalyseMesh(tet);
+  EXPECT_TRUE(t.watertight());
+  EXPECT_EQ(t.edges, 6);
+  EXPECT_EQ(t.components, 1);
+  EXPECT_EQ(t.euler_characteristic, 2);
+  EXPECT_NEAR(t.volume_m3, 1.0 / 6, 1e-12);
+
+  HullMesh open = tet;
+  open.triangles.pop_back();
+  t = AnalyseMesh(open);
+  EXPECT_EQ(t.boundary_edges, 3);
+  EXPECT_EQ(t.edges, 6);
+  EXPECT_FALSE(t.watertight());
+
+  HullMesh flipped = tet;
+  std::swap(flipped.triangles[3][1], flipped.triangles[3][2]);
+  t = AnalyseMesh(flipped);
+  EXPECT_EQ(t.misoriented_edges, 3);
+  EXPECT_EQ(t.boundary_edges, 0);
+
+  HullMesh fin = tet;
+  fin.vertices.push_back({1, 1, 1});
+  fin.triangles.push_back({1, 2, 4});
+  t = AnalyseMesh(fin);
+  EXPECT_EQ(t.non_manifold_edges, 1);
+  EXPECT_EQ(t.boundary_edges, 2);
+
+  HullMesh two = tet;
+  for (const Eigen::Vector3f& v : tet.vertices) two.vertices.push_back(v + Eigen::Vector3f(3, 0, 0));
+  for (const Eigen::Vector3i& f : tet.triangles) two.triangles.push_back(f + Eigen::Vector3i::Constant(4));
+  two.vertices.push_back({9, 9, 9});
+  t = AnalyseMesh(two);
+  EXPECT_EQ(t.components, 2);
+  EXPECT_EQ(t.edges, 12);
+  EXPECT_EQ(t.unused_vertices, 1);
+  EXPECT_EQ(t.euler_characteristic, 4);
+  EXPECT_TRUE(t.boundary_edges == 0 && t.non_manifold_edges == 0 && t.misoriented_edges == 0);
+}
+
 TEST(CarveIo, MeshRoundTripsThroughPlyAndObj) {
   const CarveResult r = SphereHull();
   ASSERT_TRUE(AnalyseMesh(r.mesh).watertight());
