@@ -40,7 +40,8 @@ std::int64_t OccupancyGrid::OccupiedCount() const {
   const std::size_t n = occupied.size();
   std::int64_t count = 0;
   std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) count += __builtin_popcountll(NonZeroBytes(v + i));
+  // The eight high bits summed by one multiply (no popcount instruction in the baseline x86-64).
+  for (; i + 8 <= n; i += 8) count += std::int64_t(((NonZeroBytes(v + i) >> 7) * 0x0101010101010101ULL) >> 56);
   for (; i < n; ++i) count += v[i] != 0;
   return count;
 }
