@@ -36,9 +36,13 @@ const std::vector<HumanoidJointLayout>& HumanoidLayout() {
   // Axes of a fixed frame: Z along the bone, X forward, Y = Z x X (to the performer's right for the
   // limbs hanging down and for the feet). A positive Y angle turns the bone's end towards +X: elbow
   // flexion, hip and shoulder flexion, forward bending of the spine and neck; knee flexion is negative.
-  // Hips use flexion first (YXZ) so the Euler singularity sits at 90 degrees of abduction, which a hip
-  // never reaches (squats flex the hip beyond 90). Shoulders move through every Euler singularity, so
+  // Hips use flexion first (YXZ) so the Euler singularity sits at 90 degrees of abduction, beyond the
+  // limit (squats flex the hip beyond 90). Shoulders move through every Euler singularity, so
   // their limits are left open; hinges and the spine carry the limits that matter.
+  // Hip and ankle limits cover trained performers, not only the clinical ranges (hip extension 30,
+  // abduction 45, plantar flexion 50 degrees): a dancer's leap or split takes the hip to about 60 of
+  // extension and 75 of abduction, a pointed foot the ankle to about 85 of plantar flexion. A limit
+  // tighter than the performer leaves the fit at the limit, the limb off by the difference.
   static const std::vector<HumanoidJointLayout> kLayout = {
       J("Hips", -1, 1, "ZYX", {-180, -180, -180}, {180, 180, 180}),
       J("Spine", 0, 2, "XYZ", {-40, -35, -45}, {40, 60, 45}),
@@ -51,12 +55,12 @@ const std::vector<HumanoidJointLayout>& HumanoidLayout() {
       J("RightArm", 2, 9, "XYZ", {-180, -180, -180}, {180, 180, 180}),
       J("RightForeArm", 8, 10, "Y", {-10, 0, 0}, {160, 0, 0}),
       J("RightHand", 9, -1, "XYZ", {-45, -85, -100}, {45, 85, 100}),
-      J("LeftUpLeg", 0, 12, "YXZ", {-40, -50, -60}, {140, 50, 60}),
+      J("LeftUpLeg", 0, 12, "YXZ", {-60, -75, -70}, {150, 75, 70}),
       J("LeftLeg", 11, 13, "Y", {-160, 0, 0}, {10, 0, 0}),
-      J("LeftFoot", 12, -1, "XYZ", {-35, -55, -35}, {35, 40, 35}),
-      J("RightUpLeg", 0, 15, "YXZ", {-40, -50, -60}, {140, 50, 60}),
+      J("LeftFoot", 12, -1, "XYZ", {-45, -85, -45}, {45, 60, 45}),
+      J("RightUpLeg", 0, 15, "YXZ", {-60, -75, -70}, {150, 75, 70}),
       J("RightLeg", 14, 16, "Y", {-160, 0, 0}, {10, 0, 0}),
-      J("RightFoot", 15, -1, "XYZ", {-35, -55, -35}, {35, 40, 35}),
+      J("RightFoot", 15, -1, "XYZ", {-45, -85, -45}, {45, 60, 45}),
   };
   return kLayout;
 }
