@@ -20,7 +20,8 @@
 #            folding arms 05_03, basketball dribble 06_05, salsa 60_10
 # CLIP_FILTER (a regular expression on the clip names) runs a subset.
 # Clips from HULLCAP_MOCAP_DIR (default ../shared/mocap beside the repository; the script stops
-# when they are missing). Sessions are kept and re-used; ICP_ACCURACY_ARGS adds options (e.g.
+# when they are missing). Sessions (frames, silhouettes, hulls) are kept and re-used, the templates
+# are built again each run; ICP_ACCURACY_ARGS adds options (e.g.
 # "--per-frame", "--skip-gt", "--set recover=0"). Needs a build (HULLCAP_BUILD_DIR, default build).
 # About 15 minutes for the tune part and 40 for the held-out part on 2 cores.
 set -euo pipefail
@@ -112,7 +113,9 @@ for p in "${PERFORMERS[@]}"; do
   # procedural trial: arm circles, elbow bends, leg swings; 60 frames over its 6 s), as a studio
   # records one after the scan. template_seed.json is the scan alone, template.json the refined one.
   prepare "$body/rom" 0.01 --corpus-performer "$p" --motion range_of_motion --frames 60 --fps 10
-  [ -f "$body/scan/template/functional.json" ] || "$HC" scan "$body/scan" --rom "$body/rom" >/dev/null || true
+  # Built afresh every run (a few seconds): the template is the code under test, the sessions are not.
+  rm -rf "$body/scan/template"
+  "$HC" scan "$body/scan" --rom "$body/rom" >/dev/null || true
   sessions=()
   for c in "${CLIPS[@]}"; do
     IFS=: read -r name file start frames <<<"$c"
