@@ -59,8 +59,13 @@ MeshTopology AnalyseMesh(const HullMesh& mesh) {
   for (std::size_t v = 0; v < nv; ++v) {
     HalfEdge* b0 = half.data() + start[v];
     HalfEdge* b1 = half.data() + start[v + 1];
-    for (HalfEdge* x = b0 + 1; x < b1; ++x)  // insertion sort: a bucket holds a vertex's few edges
-      for (HalfEdge* y = x; y > b0 && (y - 1)->high > y->high; --y) std::swap(*(y - 1), *y);
+    auto by_high = [](const HalfEdge& a, const HalfEdge& b) { return a.high < b.high; };
+    if (b1 - b0 > 32) {
+      std::sort(b0, b1, by_high);  // a fan (any mesh may have one)
+    } else {
+      for (HalfEdge* x = b0 + 1; x < b1; ++x)  // insertion sort: a hull's vertex has a few edges
+        for (HalfEdge* y = x; y > b0 && by_high(*y, *(y - 1)); --y) std::swap(*(y - 1), *y);
+    }
     for (HalfEdge* i = b0; i < b1;) {
       HalfEdge* j = i;
       int forward = 0;

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -86,6 +87,25 @@ TEST(MeshTopology, CountsEdgesAndComponentsOfSmallMeshes) {
   EXPECT_EQ(t.unused_vertices, 1);
   EXPECT_EQ(t.euler_characteristic, 4);
   EXPECT_TRUE(t.boundary_edges == 0 && t.non_manifold_edges == 0 && t.misoriented_edges == 0);
+
+  // A closed fan (a cone of 200 triangles round one apex, closed by a disc round a centre vertex):
+  // two vertices with far more edges than a hull's.
+  HullMesh cone;
+  const int n = 100;
+  cone.vertices.push_back({0, 0, 1});  // apex
+  cone.vertices.push_back({0, 0, 0});  // centre of the base
+  for (int i = 0; i < n; ++i)
+    cone.vertices.push_back({float(std::cos(2 * M_PI * i / n)), float(std::sin(2 * M_PI * i / n)), 0});
+  for (int i = 0; i < n; ++i) {
+    const int a = 2 + i, b = 2 + (i + 1) % n;
+    cone.triangles.push_back({0, a, b});
+    cone.triangles.push_back({1, b, a});
+  }
+  t = AnalyseMesh(cone);
+  EXPECT_TRUE(t.watertight());
+  EXPECT_EQ(t.edges, 3 * n);
+  EXPECT_EQ(t.euler_characteristic, 2);
+  EXPECT_EQ(t.components, 1);
 }
 
 TEST(CarveIo, MeshRoundTripsThroughPlyAndObj) {
