@@ -159,7 +159,13 @@ std::string Session::FramePath(int camera, int frame) const {
 }
 
 std::string Session::CleanPlatePath(int camera, int k) const {
-  return SessionLayout(dir_).CleanPlatePath(rig_.cameras.at(camera).name, k, info_.image_format);
+  const SessionLayout layout(dir_);
+  const std::string& name = rig_.cameras.at(camera).name;
+  // A clean-plate session (`hullcap record --kind clean_plate`, then `record to-session`) is the empty
+  // studio filmed: its frames are its plates, unless it has a clean_plate/ folder of its own.
+  if (info_.kind == SessionKind::kCleanPlate && !fs::is_directory(layout.CleanPlateDir(name)))
+    return layout.FramePath(name, info_.first_frame + k, info_.image_format);
+  return layout.CleanPlatePath(name, k, info_.image_format);
 }
 
 int Session::CleanPlateCount(int camera) const {

@@ -71,6 +71,8 @@ class Session {
   int end_frame() const { return info_.first_frame + info_.frame_count; }  // one past the last
 
   std::string FramePath(int camera, int frame) const;
+  // Clean plate k of a camera: clean_plate/<camera>/; a clean-plate session without that folder
+  // has its frames as its plates (plate k = frame first_frame + k).
   std::string CleanPlatePath(int camera, int k) const;
   int CleanPlateCount(int camera) const;  // consecutive files from k = 0
 

@@ -117,8 +117,8 @@ void CheckCleanPlates(const Session& plates) {
   }
   if (!without.empty())
     throw InputError("live: the clean-plate session " + plates.dir() + " has no clean plate of camera(s) " + without +
-                     " (looked for " + looked + " and the like); film the empty studio with the same rig into its "
-                     "clean_plate/ folder.");
+                     " (looked for " + looked + " and the like); record the empty studio with the same rig "
+                     "(hullcap record --kind clean_plate, then record to-session) and give that session.");
 }
 
 using Seconds = std::chrono::duration<double>;

@@ -63,6 +63,44 @@ TEST_F(SessionTest, WriteThenReadBack) {
   EXPECT_TRUE(fs::exists(fs::path(dir) / "frames" / "cam01" / "000012.png"));
 }
 
+// A clean-plate session as `hullcap record --kind clean_plate` and `record to-session` write it: the
+// empty studio in frames/, no clean_plate/ folder. Its frames are what a keyer reads as its plates;
+// a performance session's frames are not, and a clean_plate/ folder of its own comes first.
+TEST_F(SessionTest, ACleanPlateSessionsFramesAreItsPlates) {
+  info.kind = SessionKind::kCleanPlate;
+  {
+    SessionWriter w(dir, info, rig);
+    for (int c = 0; c < rig.CameraCount(); ++c)
+      for (int f = 10; f < 14; ++f) w.WriteFrame(c, f, cv::Mat(48, 64, CV_8UC3, cv::Scalar(c, f, 7)));
+    w.Finish();
+  }
+  const Session s = Session::Open(dir);
+  for (int c = 0; c < rig.CameraCount(); ++c) EXPECT_EQ(s.CleanPlateCount(c), 4) << "camera " << c;
+  const cv::Mat plate = s.ReadCleanPlate(2, 1);
+  ASSERT_FALSE(plate.empty());
+  EXPECT_EQ(plate.at<cv::Vec3b>(3, 3), cv::Vec3b(2, 11, 7));  // plate 1 = frame first_frame + 1
+  EXPECT_EQ(s.Check().clean_plate_counts, (std::vector<int>{4, 4, 4}));
+
+  // The same files in a performance session are frames, not plates.
+  info.kind = SessionKind::kPerformance;
+  fs::remove_all(dir);
+  {
+    SessionWriter w(dir, info, rig);
+    for (int c = 0; c < rig.CameraCount(); ++c)
+      for (int f = 10; f < 14; ++f) w.WriteFrame(c, f, cv::Mat(48, 64, CV_8UC3, cv::Scalar(c, f, 7)));
+    w.Finish();
+  }
+  EXPECT_EQ(Session::Open(dir).CleanPlateCount(0), 0);
+
+  // A clean-plate session with a clean_plate/ folder reads that one.
+  info.kind = SessionKind::kCleanPlate;
+  fs::remove_all(dir);
+  WriteAll();
+  const Session both = Session::Open(dir);
+  EXPECT_EQ(both.CleanPlateCount(1), 3);
+  EXPECT_EQ(both.ReadCleanPlate(1, 0).at<cv::Vec3b>(0, 0), cv::Vec3b(255, 0, 0));
+}
+
 TEST_F(SessionTest, MissingFrameIsAFlaggedGap) {
   WriteAll();
   fs::remove(fs::path(dir) / "frames" / "cam02" / "000011.png");
