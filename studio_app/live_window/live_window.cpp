@@ -4,6 +4,7 @@
 #include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "live/latest_slot.h"
+#include "studio_app/live_window/wrap_words.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -140,6 +141,7 @@ struct LiveWindow::Impl {
   vtkSmartPointer<vtkImageData> mosaic;
   vtkSmartPointer<vtkImageActor> mosaic_actor;
   vtkSmartPointer<vtkTextActor> counters, status, cameras_title;
+  std::string status_text;  // what `status` shows (also in a screenshot's JSON)
   std::optional<LiveViewFrame> current;  // the frame on screen
   // The pose drawn: this frame's, or the last one when this frame has none (then marked failed).
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> drawn_bones;
@@ -378,16 +380,18 @@ void LiveWindow::Impl::Show(LiveViewFrame f) {
   ShowMosaic(f);
   char line[512];
   if (f.flagged) {
-    // The reason, cut to what fits under the 3D view.
-    const std::string why = f.problem.size() > 70 ? f.problem.substr(0, 67) + "..." : f.problem;
-    std::snprintf(line, sizeof line, "frame %d: FLAGGED (%s)%s%s%s", f.frame, f.status.c_str(), why.empty() ? "" : ": ",
-                  why.c_str(), f.bones.empty() && has_skeleton ? " [last pose shown]" : "");
+    // The whole reason, on as many lines under the 3D view as it takes (up to four).
+    std::snprintf(line, sizeof line, "frame %d: FLAGGED (%s)%s", f.frame, f.status.c_str(),
+                  f.bones.empty() && has_skeleton ? " [last pose shown]" : "");
+    status_text = line;
+    if (!f.problem.empty()) status_text += "\n" + WrapWords(f.problem, 72, 4);
     status->GetTextProperty()->SetColor(LiveWindowColours::kFailed[0], LiveWindowColours::kFailed[1], LiveWindowColours::kFailed[2]);
   } else {
     std::snprintf(line, sizeof line, "frame %d: %s, %zu hull points", f.frame, f.status.c_str(), f.points.size());
+    status_text = line;
     status->GetTextProperty()->SetColor(0.93, 0.93, 0.93);
   }
-  status->SetInput(line);
+  status->SetInput(status_text.c_str());
   current = std::move(f);
   ++shown;
 }
@@ -448,6 +452,7 @@ void LiveWindow::Impl::WriteScreenshot() {
   j["sequence"] = f.sequence;
   j["flagged"] = f.flagged;
   j["status"] = f.status;
+  j["status_text"] = status_text;  // the status line as drawn under the 3D view
   j["hull_points"] = f.points.size();
   nlohmann::json bj = nlohmann::json::array();
   for (const auto& b : drawn_bones) bj.push_back({vec(b.first.data()), vec(b.second.data())});

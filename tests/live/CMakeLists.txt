@@ -17,6 +17,7 @@ target_compile_definitions(live_command_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:
 add_dependencies(live_command_test hullcap)
 hullcap_add_test(latest_slot_test SOURCES latest_slot_test.cpp DEPS hullcap_live LABELS live)
 hullcap_add_test(camera_mosaic_test SOURCES camera_mosaic_test.cpp DEPS hullcap_live_window LABELS live)
+hullcap_add_test(wrap_words_test SOURCES wrap_words_test.cpp DEPS hullcap_live_window LABELS live)
 # The live window under a private Xvfb (the command starts it when DISPLAY is unset; the closing
 # test starts one itself and closes the window through Xlib, as a window manager would).
 find_package(X11 REQUIRED)

@@ -182,6 +182,11 @@ TEST(LiveWindowTest, AFlaggedFrameIsDrawnFailed) {
   const nlohmann::json j = nlohmann::json::parse(testing::Slurp(shot + ".json"));
   EXPECT_TRUE(j.at("flagged").get<bool>()) << j.dump();
   EXPECT_EQ(j.at("skeleton_colour"), "failed");
+  // The status line says why, the whole reason (a fit's ends with the worst segment), wrapped.
+  const std::string status_text = j.at("status_text").get<std::string>();
+  EXPECT_NE(status_text.find("FLAGGED"), std::string::npos) << status_text;
+  EXPECT_NE(status_text.find("matched the hull"), std::string::npos) << status_text;
+  EXPECT_EQ(status_text.find("..."), std::string::npos) << status_text;
   ASSERT_FALSE(j.at("bones").empty()) << "no pose drawn";
   const SkeletonCheck failed = CheckSkeleton(img, j, Reddish);
   EXPECT_GE(failed.drawn, 0.8 * failed.samples) << failed.drawn << " of " << failed.samples;
