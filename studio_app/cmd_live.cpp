@@ -413,7 +413,7 @@ void Run(const LiveCommand& c) {
   lo.keep_images = !c.no_window;  // the window's camera grid
   if (const std::string err = lo.Check(); !err.empty()) throw InputError("live: " + err);
 
-  std::cout << "live: building the keyer models from " << plates->dir() << "/clean_plate ..." << std::endl;
+  std::cout << "live: building the keyer models from the clean plates of " << plates->dir() << " ..." << std::endl;
   keying::KeySessionOptions ko;
   ko.write_masks = false;
   ko.preview_count = 0;
@@ -597,8 +597,8 @@ void AddLiveCommand(CLI::App& app) {
   cmd->add_option("--sim-out", c->sim_out, "--simulated: keep the rendered take in this (new) folder");
   cmd->add_option("--template", c->template_path, "Body template file (from 'hullcap scan')")->required();
   cmd->add_option("--clean-plate", c->clean_plate,
-                  "Session whose clean_plate/ builds the keyer models (default: the played session's own; --rig: a "
-                  "session filmed with the same rig, required)");
+                  "Session whose clean plates build the keyer models: its clean_plate/, or the frames of a clean_plate "
+                  "session (default: the played session's own; --rig: a session filmed with the same rig, required)");
   cmd->add_option("--voxel", c->voxel, "Voxel edge in metres")->capture_default_str();
   cmd->add_option("--duration", c->duration, "Seconds to run the source for")->capture_default_str();
   cmd->add_option("--fps", c->fps,
