@@ -243,8 +243,9 @@ TEST_F(CommandsMpiTest, TrackWithARankKilledMidRunIsFinishedByTheRerun) {
   // Every frame recorded so far is complete: its pose file is the reference's.
   for (const auto& e : fs::directory_iterator(records)) {
     const std::string name = e.path().filename().string();
-    if (name.size() == 11 && name.substr(6) == ".json")
+    if (name.size() == 11 && name.substr(6) == ".json") {
       EXPECT_TRUE(testing::Slurp(s + "/tracking/" + name) == reference.at(name)) << name;
+    }
   }
 
   ASSERT_EQ(Run(3, {"track", s, "--template", tmpl, "--quiet"}), 0) << Log();
