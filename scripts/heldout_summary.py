@@ -133,6 +133,18 @@ def parse_tracking(path):
     return {k: v for k, v in sessions.items() if "ok" in v}
 
 
+def per_motion_table(sessions, key, label, title):
+    """One row per name found under sessions' `key` (in the order met), one column per session."""
+    names = []
+    for _, _, s in sessions:
+        names += [k for k in s[key] if k not in names]
+    print(f"\n## {title}\n")
+    print(f"| {label} | " + " | ".join(f"{b} {n}" for b, n, _ in sessions) + " |")
+    print("|---|" + "---|" * len(sessions))
+    for k in names:
+        print(f"| {k} | " + " | ".join(f"{s[key].get(k, float('nan')):.2f}" for _, _, s in sessions) + " |")
+
+
 def main():
     if len(sys.argv) != 2:
         print(__doc__.strip(), file=sys.stderr)
@@ -163,30 +175,25 @@ def main():
                   f"({templates['usable']} of {templates['performers']} performers usable) | {met(ok)} |")
     sessions = [(b, name, s) for b, ss in bodies.items() for name, s in ss.items()]
     if sessions:
-        worst = max(sessions, key=lambda x: x[2]["inside_worst"])
-        ok = all(s["inside_worst"] <= TARGETS["segment_rmse"] for _, _, s in sessions)
-        verdicts.append(ok)
-        n_met = sum(s["inside_worst"] <= TARGETS["segment_rmse"] for _, _, s in sessions)
+        def judge(value, within, pick=max):
+            """The session with the pick of value, whether every session is within, how many are."""
+            n = sum(within(value(s)) for _, _, s in sessions)
+            verdicts.append(n == len(sessions))
+            return pick(sessions, key=lambda x: value(x[2])), n == len(sessions), n
+
+        w, ok, n = judge(lambda s: s["inside_worst"], lambda v: v <= TARGETS["segment_rmse"])
         print(f"| segment direction RMSE <= {TARGETS['segment_rmse']:g} deg on every motion (frames ok, inside the volume) "
-              f"| worst {worst[2]['inside_worst']:.2f} deg ({worst[0]} {worst[1]}); {n_met} of {len(sessions)} sessions "
-              f"within | {met(ok)} |")
-        joints = max(sessions, key=lambda x: x[2]["inside_joints"])
-        ok = all(s["inside_joints"] <= TARGETS["tracking_joints"] for _, _, s in sessions)
-        verdicts.append(ok)
+              f"| worst {w[2]['inside_worst']:.2f} deg ({w[0]} {w[1]}); {n} of {len(sessions)} sessions within | {met(ok)} |")
+        w, ok, n = judge(lambda s: s["inside_joints"], lambda v: v <= TARGETS["tracking_joints"])
         print(f"| tracked joint centres <= {TARGETS['tracking_joints']:g} cm mean (frames ok, inside) | worst session "
-              f"{joints[2]['inside_joints']:.2f} cm ({joints[0]} {joints[1]}) | {met(ok)} |")
+              f"{w[2]['inside_joints']:.2f} cm ({w[0]} {w[1]}) | {met(ok)} |")
         pct = lambda s: 100.0 * s["inside_ok"][0] / max(1, s["inside_ok"][1])
-        low = min(sessions, key=lambda x: pct(x[2]))
-        ok = all(pct(s) >= TARGETS["frames_ok"] for _, _, s in sessions)
-        verdicts.append(ok)
-        n_met = sum(pct(s) >= TARGETS["frames_ok"] for _, _, s in sessions)
-        print(f"| frames ok >= {TARGETS['frames_ok']:g} % on every motion (inside the volume) | lowest {pct(low[2]):.1f} % "
-              f"({low[0]} {low[1]}); {n_met} of {len(sessions)} sessions | {met(ok)} |")
-        slow = max(sessions, key=lambda x: x[2]["ms"])
-        ok = all(s["ms"] <= TARGETS["ms_per_frame"] for _, _, s in sessions)
-        verdicts.append(ok)
-        print(f"| time per frame <= {TARGETS['ms_per_frame']:g} ms on 2 cores | slowest {slow[2]['ms']:.1f} ms "
-              f"({slow[0]} {slow[1]}; wall, frames in parallel, as loaded as the machine was) | {met(ok)} |")
+        w, ok, n = judge(pct, lambda v: v >= TARGETS["frames_ok"], pick=min)
+        print(f"| frames ok >= {TARGETS['frames_ok']:g} % on every motion (inside the volume) | lowest {pct(w[2]):.1f} % "
+              f"({w[0]} {w[1]}); {n} of {len(sessions)} sessions | {met(ok)} |")
+        w, ok, n = judge(lambda s: s["ms"], lambda v: v <= TARGETS["ms_per_frame"])
+        print(f"| time per frame <= {TARGETS['ms_per_frame']:g} ms on 2 cores | slowest {w[2]['ms']:.1f} ms "
+              f"({w[0]} {w[1]}; wall, frames in parallel, as loaded as the machine was) | {met(ok)} |")
     for body in untracked:
         verdicts.append(False)
         print(f"| tracking {body} | no figures with a template from its scan and trial (tracking-{body}.txt says why) "
@@ -212,26 +219,8 @@ def main():
             print(f"| {b} | {name} | {s['frames']} | {s['cut']} | {s['inside_ok'][0]} / {s['inside_ok'][1]} | "
                   f"{s['inside_worst']:.2f} | {' / '.join(f'{r[k]:.2f}' for k in SEGMENTS)} | {s['inside_joints']:.2f} | "
                   f"{s['ms']:.1f} |")
-        segs = []
-        for _, _, s in sessions:
-            for k in s["segments"]:
-                if k not in segs:
-                    segs.append(k)
-        print("\n## Segment direction RMSE per motion (deg, all frames)\n")
-        print("| segment | " + " | ".join(f"{b} {n}" for b, n, _ in sessions) + " |")
-        print("|---|" + "---|" * len(sessions))
-        for k in segs:
-            print(f"| {k} | " + " | ".join(f"{s['segments'].get(k, float('nan')):.2f}" for _, _, s in sessions) + " |")
-        joints = []
-        for _, _, s in sessions:
-            for k in s["joints"]:
-                if k not in joints:
-                    joints.append(k)
-        print("\n## Tracked joint centres per motion (cm, mean over all frames)\n")
-        print("| joint | " + " | ".join(f"{b} {n}" for b, n, _ in sessions) + " |")
-        print("|---|" + "---|" * len(sessions))
-        for k in joints:
-            print(f"| {k} | " + " | ".join(f"{s['joints'].get(k, float('nan')):.2f}" for _, _, s in sessions) + " |")
+        per_motion_table(sessions, "segments", "segment", "Segment direction RMSE per motion (deg, all frames)")
+        per_motion_table(sessions, "joints", "joint", "Tracked joint centres per motion (cm, mean over all frames)")
     if templates and templates["joints"]:
         print(f"\n## Template per joint over {templates['usable']} held-out performers (cm)\n")
         print("| joint | centre mean | centre max | bone mean | bone max |")

@@ -6,7 +6,6 @@ JSON file, changed sensor data of a recording do not, and the summary names the 
 """
 
 import contextlib
-import importlib.util
 import io
 import json
 import os
@@ -15,11 +14,9 @@ import struct
 import tempfile
 import unittest
 
-SOURCE_DIR = os.environ.get("HULLCAP_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
-_spec = importlib.util.spec_from_file_location("compare_outputs",
-                                               os.path.join(SOURCE_DIR, "scripts", "compare-outputs.py"))
-compare_outputs = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(compare_outputs)
+import script_module
+
+compare_outputs = script_module.load("compare_outputs", "compare-outputs.py")
 
 
 def write(path, data):

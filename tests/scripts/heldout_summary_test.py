@@ -6,17 +6,14 @@ misses it is named, and a performer without figures counts as a target not met.
 """
 
 import contextlib
-import importlib.util
 import io
 import os
 import tempfile
 import unittest
 
-SOURCE_DIR = os.environ.get("HULLCAP_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
-_spec = importlib.util.spec_from_file_location("heldout_summary",
-                                               os.path.join(SOURCE_DIR, "scripts", "heldout_summary.py"))
-heldout_summary = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(heldout_summary)
+import script_module
+
+heldout_summary = script_module.load("heldout_summary", "heldout_summary.py")
 
 TEMPLATES = """template builder on the 'heldout' corpus: 2 performers
 over the 2 usable performers (0 not usable)
