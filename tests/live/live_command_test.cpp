@@ -1,6 +1,7 @@
 // `hullcap live` as an operator runs it: a tiny simulated session played for two seconds, with the
 // figures written to a stats file.
 #include "tests/live/live_take.h"
+#include "tests/support/osc_args.h"
 #include "tests/studio_app/command_run.h"
 #include "rigs/rig_io.h"
 #include "studio_app/stream/skeleton_stream_format.h"
@@ -74,7 +75,7 @@ TEST(LiveCommandTest, StreamsEveryPoseAsItIsReady) {
       osc, nullptr, nullptr,
       [](const char* path, const char*, lo_arg** argv, int, lo_message, void* user) {
         static_cast<std::vector<std::pair<std::string, int>>*>(user)->push_back(
-            {path, std::string(path) == "/hullcap/frame" ? argv[0]->i : -1});
+            {path, std::string(path) == "/hullcap/frame" ? testing::OscInt(argv[0]) : -1});
         return 0;
       },
       &osc_seen);

@@ -7,6 +7,7 @@
 #include "common/input_error.h"
 #include "skeleton/forward_kinematics.h"
 #include "tests/support/synthetic_body.h"
+#include "tests/support/osc_args.h"
 
 #include <gtest/gtest.h>
 #include <lo/lo.h>
@@ -31,9 +32,9 @@ int Collect(const char* path, const char* types, lo_arg** argv, int argc, lo_mes
   r.types = types;
   for (int i = 0; i < argc; ++i) {
     switch (types[i]) {
-      case 'i': r.values.push_back(argv[i]->i); break;
-      case 'f': r.values.push_back(argv[i]->f); break;
-      case 'd': r.values.push_back(argv[i]->d); break;
+      case 'i': r.values.push_back(testing::OscInt(argv[i])); break;
+      case 'f': r.values.push_back(testing::OscFloat(argv[i])); break;
+      case 'd': r.values.push_back(testing::OscDouble(argv[i])); break;
       default: r.values.push_back(0); break;
     }
   }

@@ -10,6 +10,7 @@
 #include "studio_app/stream/skeleton_stream_format.h"
 #include "studio_app/stream/skeleton_stream_rig.h"
 #include "tests/support/synthetic_body.h"
+#include "tests/support/osc_args.h"
 
 #include "../studio_app/command_run.h"
 
@@ -146,7 +147,7 @@ TEST_F(StreamCliTest, PlaysEveryFrameOfTheSessionToTheSocket) {
 
 int CountOsc(const char* path, const char*, lo_arg** argv, int, lo_message, void* user) {
   auto* seen = static_cast<std::vector<std::pair<std::string, int>>*>(user);
-  seen->push_back({path, std::string(path) == "/hullcap/frame" ? argv[0]->i : -1});
+  seen->push_back({path, std::string(path) == "/hullcap/frame" ? testing::OscInt(argv[0]) : -1});
   return 0;
 }
 
