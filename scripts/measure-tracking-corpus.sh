@@ -115,7 +115,7 @@ for p in "${PERFORMERS[@]}"; do
   prepare "$body/rom" 0.01 --corpus-performer "$p" --motion range_of_motion --frames 60 --fps 10
   # Built afresh every run (a few seconds): the template is the code under test, the sessions are not.
   rm -rf "$body/scan/template"
-  "$HC" scan "$body/scan" --rom "$body/rom" >/dev/null || true
+  "$HC" scan "$body/scan" --rom "$body/rom" >"$body/scan_command.log" 2>&1 || true  # its report and progress
   sessions=()
   for c in "${CLIPS[@]}"; do
     IFS=: read -r name file start frames <<<"$c"
