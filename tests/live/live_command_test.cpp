@@ -75,7 +75,7 @@ TEST(LiveCommandTest, StreamsEveryPoseAsItIsReady) {
       osc, nullptr, nullptr,
       [](const char* path, const char*, lo_arg** argv, int, lo_message, void* user) {
         static_cast<std::vector<std::pair<std::string, int>>*>(user)->push_back(
-            {path, std::string(path) == "/hullcap/frame" ? testing::OscInt(argv[0]) : -1});
+            {path, std::string(path) == "/hullcap/frame" ? testing::OscArg<std::int32_t>(argv[0]) : -1});
         return 0;
       },
       &osc_seen);

@@ -32,9 +32,9 @@ int Collect(const char* path, const char* types, lo_arg** argv, int argc, lo_mes
   r.types = types;
   for (int i = 0; i < argc; ++i) {
     switch (types[i]) {
-      case 'i': r.values.push_back(testing::OscInt(argv[i])); break;
-      case 'f': r.values.push_back(testing::OscFloat(argv[i])); break;
-      case 'd': r.values.push_back(testing::OscDouble(argv[i])); break;
+      case 'i': r.values.push_back(testing::OscArg<std::int32_t>(argv[i])); break;
+      case 'f': r.values.push_back(testing::OscArg<float>(argv[i])); break;
+      case 'd': r.values.push_back(testing::OscArg<double>(argv[i])); break;
       default: r.values.push_back(0); break;
     }
   }

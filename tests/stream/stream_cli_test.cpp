@@ -147,7 +147,7 @@ TEST_F(StreamCliTest, PlaysEveryFrameOfTheSessionToTheSocket) {
 
 int CountOsc(const char* path, const char*, lo_arg** argv, int, lo_message, void* user) {
   auto* seen = static_cast<std::vector<std::pair<std::string, int>>*>(user);
-  seen->push_back({path, std::string(path) == "/hullcap/frame" ? testing::OscInt(argv[0]) : -1});
+  seen->push_back({path, std::string(path) == "/hullcap/frame" ? testing::OscArg<std::int32_t>(argv[0]) : -1});
   return 0;
 }
 

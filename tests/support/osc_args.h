@@ -11,20 +11,10 @@
 
 namespace hullcap::testing {
 
-inline std::int32_t OscInt(const lo_arg* a) {
-  std::int32_t v;
-  std::memcpy(&v, static_cast<const void*>(a), sizeof v);
-  return v;
-}
-
-inline float OscFloat(const lo_arg* a) {
-  float v;
-  std::memcpy(&v, static_cast<const void*>(a), sizeof v);
-  return v;
-}
-
-inline double OscDouble(const lo_arg* a) {
-  double v;
+// OscArg<std::int32_t> for 'i', <float> for 'f', <double> for 'd'.
+template <class T>
+T OscArg(const lo_arg* a) {
+  T v;
   std::memcpy(&v, static_cast<const void*>(a), sizeof v);
   return v;
 }
