@@ -40,10 +40,16 @@ sim::PerformerOptions ScanPerformer() {
   return po;
 }
 
-// A scratch folder of this process (test programs may run in parallel).
-std::string Scratch(const std::string& name) {
-  return ::testing::TempDir() + "/scan_command_test_" + std::to_string(::getpid()) + "/" + name;
-}
+// The scratch folder of this process (test programs may run in parallel); it goes when the tests end.
+std::string Root() { return ::testing::TempDir() + "/scan_command_test_" + std::to_string(::getpid()); }
+
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(Root()); }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
+std::string Scratch(const std::string& name) { return Root() + "/" + name; }
 
 // One simulated, keyed and carved scan session.
 const std::string& ScanSessionDir() {
