@@ -33,9 +33,21 @@ std::vector<std::uint8_t> EncodeGreyPng(const cv::Mat& grey, int compression) {
     line[0] = 0;  // filter type None
     std::memcpy(line + 1, grey.ptr<std::uint8_t>(int(y)), w);
   }
-  uLongf packed_size = ::compressBound(uLong(raw.size()));
-  std::vector<std::uint8_t> packed(packed_size);
-  if (::compress2(packed.data(), &packed_size, raw.data(), uLong(raw.size()), compression) != Z_OK)
+  // A silhouette is runs of 0 and 255: at the fast levels zlib's run-length strategy (matches at
+  // distance 1 only) packs it smaller than its default strategy does, in less than half the time.
+  const int strategy = compression >= 1 && compression <= kGreyPngRunLengthMaxLevel ? Z_RLE : Z_DEFAULT_STRATEGY;
+  z_stream z{};
+  if (deflateInit2(&z, compression, Z_DEFLATED, 15, 8, strategy) != Z_OK)
+    throw InputError("could not start compressing a " + std::to_string(w) + "x" + std::to_string(h) + " image");
+  std::vector<std::uint8_t> packed(deflateBound(&z, uLong(raw.size())));
+  z.next_in = raw.data();
+  z.avail_in = uInt(raw.size());
+  z.next_out = packed.data();
+  z.avail_out = uInt(packed.size());
+  const int status = deflate(&z, Z_FINISH);
+  const std::size_t packed_size = z.total_out;
+  deflateEnd(&z);
+  if (status != Z_STREAM_END)
     throw InputError("could not compress a " + std::to_string(w) + "x" + std::to_string(h) + " image");
   std::vector<std::uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   out.reserve(8 + 25 + 12 + packed_size + 12);

@@ -40,6 +40,22 @@ TEST(GreyPngEncode, HigherLevelsAreNoLarger) {
   EXPECT_LE(EncodeGreyPng(m, 9).size(), EncodeGreyPng(m, 1).size());
 }
 
+// A silhouette's long runs: the run-length strategy of the fast levels packs them no larger than
+// zlib's default strategy at the same level, and a high level smaller still.
+TEST(GreyPngEncode, RunLengthLevelsPackASilhouetteTightly) {
+  cv::Mat m(480, 640, CV_8UC1, cv::Scalar(0));
+  for (int y = 100; y < 440; ++y)
+    for (int x = 280 - y / 8; x < 360 + y / 10; ++x) m.at<std::uint8_t>(y, x) = 255;
+  const std::size_t rle = EncodeGreyPng(m, 1).size();
+  const cv::Mat back = cv::imdecode(EncodeGreyPng(m, 1), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::norm(back, m, cv::NORM_INF), 0);
+  std::vector<std::uint8_t> default_strategy;
+  ASSERT_TRUE(cv::imencode(".png", m, default_strategy, {cv::IMWRITE_PNG_COMPRESSION, 1}));
+  EXPECT_LT(rle, default_strategy.size());
+  EXPECT_LT(rle, 4000u);  // 307 200 pixels
+  EXPECT_LE(EncodeGreyPng(m, 9).size(), rle);
+}
+
 TEST(GreyPngEncode, RefusesWhatIsNotAGreyImage) {
   EXPECT_THROW(EncodeGreyPng(cv::Mat(), 1), InputError);
   EXPECT_THROW(EncodeGreyPng(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(0)), 1), InputError);
