@@ -17,21 +17,39 @@ namespace hullcap {
 
 namespace {
 
-// One [1 2 1]/4 pass along one axis of a dense float volume (x fastest); outside counts as 0.
+// One [1 2 1]/4 pass along one axis of a dense float volume (x fastest); outside counts as 0. Each
+// output line is computed from whole input lines (along y and z the neighbours are the lines
+// before and after, along x the samples either side), so the inner loops run over contiguous
+// memory; every sample is 0.25 * left + 0.5 * centre + 0.25 * right, in that order.
 void SmoothAxis(std::vector<float>& v, const Eigen::Vector3i& n, int axis) {
-  const std::int64_t stride[3] = {1, n.x(), std::int64_t(n.x()) * n.y()};
-  const int len = n[axis];
-  const std::int64_t st = stride[axis];
+  const std::int64_t nx = n.x(), plane = nx * n.y();
   std::vector<float> out(v.size());
   tbb::parallel_for(0, n.z(), [&](int k) {
-    for (int j = 0; j < n.y(); ++j)
-      for (int i = 0; i < n.x(); ++i) {
-        const int idx3[3] = {i, j, k};
-        const std::int64_t p = i + stride[1] * j + stride[2] * k;
-        const float left = idx3[axis] > 0 ? v[p - st] : 0.0f;
-        const float right = idx3[axis] + 1 < len ? v[p + st] : 0.0f;
-        out[p] = 0.25f * left + 0.5f * v[p] + 0.25f * right;
+    for (int j = 0; j < n.y(); ++j) {
+      const std::int64_t row = nx * j + plane * k;
+      const float* c = v.data() + row;
+      float* o = out.data() + row;
+      if (axis == 0) {
+        if (nx == 1) {
+          o[0] = 0.25f * 0.0f + 0.5f * c[0] + 0.25f * 0.0f;
+          continue;
+        }
+        o[0] = 0.25f * 0.0f + 0.5f * c[0] + 0.25f * c[1];
+        for (std::int64_t i = 1; i + 1 < nx; ++i) o[i] = 0.25f * c[i - 1] + 0.5f * c[i] + 0.25f * c[i + 1];
+        o[nx - 1] = 0.25f * c[nx - 2] + 0.5f * c[nx - 1] + 0.25f * 0.0f;
+        continue;
       }
+      const std::int64_t st = axis == 1 ? nx : plane;
+      const int at = axis == 1 ? j : k, len = axis == 1 ? n.y() : n.z();
+      const float* l = at > 0 ? c - st : nullptr;
+      const float* r = at + 1 < len ? c + st : nullptr;
+      if (l && r) {
+        for (std::int64_t i = 0; i < nx; ++i) o[i] = 0.25f * l[i] + 0.5f * c[i] + 0.25f * r[i];
+      } else {
+        for (std::int64_t i = 0; i < nx; ++i)
+          o[i] = 0.25f * (l ? l[i] : 0.0f) + 0.5f * c[i] + 0.25f * (r ? r[i] : 0.0f);
+      }
+    }
   });
   v.swap(out);
 }
@@ -49,13 +67,20 @@ HullMesh MeshHull(const OccupancyGrid& occupancy, int smoothing) {
   const Eigen::Vector3i start = lo.array() - pad;
   const Eigen::Vector3i n = (hi - lo).array() + 1 + 2 * pad;
   std::vector<float> field(std::size_t(n.x()) * n.y() * n.z(), 0.0f);
-  for (int k = 0; k < n.z(); ++k)
-    for (int j = 0; j < n.y(); ++j)
-      for (int i = 0; i < n.x(); ++i) {
-        const int gi = start.x() + i, gj = start.y() + j, gk = start.z() + k;
-        if (g.Contains(gi, gj, gk) && occupancy.occupied[g.Index(gi, gj, gk)])
-          field[i + std::size_t(n.x()) * (j + std::size_t(n.y()) * k)] = 1.0f;
-      }
+  // Row by row over the part of the sub-volume inside the grid (the padding outside stays 0).
+  const int i0 = std::max(0, -start.x()), i1 = std::min(n.x(), g.dims.x() - start.x());
+  for (int k = 0; k < n.z(); ++k) {
+    const int gk = start.z() + k;
+    if (gk < 0 || gk >= g.dims.z()) continue;
+    for (int j = 0; j < n.y(); ++j) {
+      const int gj = start.y() + j;
+      if (gj < 0 || gj >= g.dims.y()) continue;
+      if (i1 <= i0) continue;
+      const auto* src = occupancy.occupied.data() + g.Index(start.x() + i0, gj, gk);
+      float* dst = field.data() + std::size_t(n.x()) * (j + std::size_t(n.y()) * k) + i0;
+      for (int i = 0; i < i1 - i0; ++i) dst[i] = src[i] ? 1.0f : 0.0f;
+    }
+  }
   for (int pass = 0; pass < smoothing; ++pass)
     for (int axis = 0; axis < 3; ++axis) SmoothAxis(field, n, axis);
 
