@@ -158,9 +158,9 @@ CarveResult CarveFrameset(const Rig& rig, const std::vector<cv::Mat>& silhouette
   if (options.mesh && result.occupied_voxels > 0) {
     const auto t2 = std::chrono::steady_clock::now();
     result.mesh = MeshHull(result.occupancy, options.mesh_smoothing);
-    const MeshTopology topo = AnalyseMesh(result.mesh);
-    result.surface_area_m2 = topo.area_m2;
-    result.mesh_volume_m3 = topo.volume_m3;
+    const MeshMeasures measures = MeasureMesh(result.mesh);
+    result.surface_area_m2 = measures.area_m2;
+    result.mesh_volume_m3 = measures.volume_m3;
     result.mesh_ms = MsSince(t2);
   }
   return result;

@@ -13,6 +13,20 @@ int Find(std::vector<int>& parent, int x) {
 }
 }  // namespace
 
+MeshMeasures MeasureMesh(const HullMesh& mesh) {
+  double volume6 = 0, area2 = 0;
+  for (const Eigen::Vector3i& tri : mesh.triangles) {
+    const Eigen::Vector3d p0 = mesh.vertices[tri[0]].cast<double>(), p1 = mesh.vertices[tri[1]].cast<double>(),
+                          p2 = mesh.vertices[tri[2]].cast<double>();
+    volume6 += p0.dot(p1.cross(p2));
+    area2 += (p1 - p0).cross(p2 - p0).norm();
+  }
+  MeshMeasures m;
+  m.area_m2 = 0.5 * area2;
+  m.volume_m3 = volume6 / 6.0;
+  return m;
+}
+
 MeshTopology AnalyseMesh(const HullMesh& mesh) {
   MeshTopology t;
   t.vertices = std::int64_t(mesh.vertices.size());
@@ -27,7 +41,6 @@ MeshTopology AnalyseMesh(const HullMesh& mesh) {
   const std::size_t nv = mesh.vertices.size();
   std::vector<std::uint32_t> start(nv + 1, 0);
   std::vector<char> used(nv, 0);
-  double volume6 = 0, area2 = 0;
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     const Eigen::Vector3i& tri = mesh.triangles[f];
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) ++t.degenerate_triangles;
@@ -36,13 +49,10 @@ MeshTopology AnalyseMesh(const HullMesh& mesh) {
       used[a] = used[b] = 1;
       ++start[std::min(a, b) + 1];
     }
-    const Eigen::Vector3d p0 = mesh.vertices[tri[0]].cast<double>(), p1 = mesh.vertices[tri[1]].cast<double>(),
-                          p2 = mesh.vertices[tri[2]].cast<double>();
-    volume6 += p0.dot(p1.cross(p2));
-    area2 += (p1 - p0).cross(p2 - p0).norm();
   }
-  t.area_m2 = 0.5 * area2;
-  t.volume_m3 = volume6 / 6.0;
+  const MeshMeasures measures = MeasureMesh(mesh);
+  t.area_m2 = measures.area_m2;
+  t.volume_m3 = measures.volume_m3;
   t.unused_vertices = std::count(used.begin(), used.end(), 0);
   for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
   std::vector<HalfEdge> half(mesh.triangles.size() * 3);

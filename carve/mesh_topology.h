@@ -24,4 +24,12 @@ struct MeshTopology {
 
 MeshTopology AnalyseMesh(const HullMesh& mesh);
 
+// The area and the enclosed volume alone, the sums AnalyseMesh reports: for a caller that needs
+// only these (the carver's figures of every frame), without the edge and component analysis.
+struct MeshMeasures {
+  double area_m2 = 0;
+  double volume_m3 = 0;  // signed, as MeshTopology's
+};
+MeshMeasures MeasureMesh(const HullMesh& mesh);
+
 }  // namespace hullcap

@@ -71,6 +71,18 @@ TEST(HullMesh, AHullAtTheGridsEdgeGivesTheSameClosedMeshAsInItsMiddle) {
   }
 }
 
+TEST(HullMesh, TheCarversMeasuresAreTheTopologysFigures) {
+  for (int smoothing : {0, 1, 3}) {
+    const HullMesh m = MeshHull(BoxHull(Eigen::Vector3i(3, 5, 2), Eigen::Vector3i(12, 9, 8)), smoothing);
+    const MeshTopology t = AnalyseMesh(m);
+    const MeshMeasures q = MeasureMesh(m);
+    EXPECT_EQ(q.area_m2, t.area_m2);
+    EXPECT_EQ(q.volume_m3, t.volume_m3);
+    EXPECT_GT(q.area_m2, 0);
+  }
+  EXPECT_EQ(MeasureMesh(HullMesh()).area_m2, 0);
+}
+
 TEST(HullMesh, AnEmptyHullHasNoMesh) {
   OccupancyGrid o = BoxHull(Eigen::Vector3i(10, 8, 7), Eigen::Vector3i(1, 1, 1));
   std::fill(o.occupied.begin(), o.occupied.end(), 0);
