@@ -5,6 +5,6 @@ hullcap_add_module(NAME carve
           hull_surface.cpp hull_mesh.cpp mesh_topology.cpp mesh_io.cpp surface_cloud_io.cpp point_file_header.cpp hull_accuracy.cpp
           session_carver.cpp carve_stage.cpp
   PUBLIC_DEPS hullcap_session Eigen3::Eigen opencv_core
-  PRIVATE_DEPS TBB::tbb opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
+  PRIVATE_DEPS TBB::tbb opencv_imgproc nlohmann_json::nlohmann_json
                OpenMeshCore pcl_common pcl_io
                VTK::CommonCore VTK::CommonDataModel VTK::FiltersCore)

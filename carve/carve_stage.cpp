@@ -6,6 +6,7 @@
 #include "carve/surface_cloud_io.h"
 #include "common/atomic_file.h"
 #include "common/free_space.h"
+#include "common/image_codec.h"
 #include "common/image_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
@@ -13,7 +14,6 @@
 #include "session/silhouette_flags.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
@@ -186,7 +186,7 @@ SilhouetteSet CarveStage::ReadSilhouettesFlagged(int frame,
       why = "missing";
       return;
     }
-    ImageRead ir = ReadImageFile(path, cv::IMREAD_UNCHANGED, cam.width, cam.height);
+    ImageRead ir = ReadImageFile(path, kDecodeUnchanged, cam.width, cam.height);
     if (!ir.ok()) {
       why = ir.status == ImageReadStatus::kWrongSize ? ir.why : "unreadable or truncated";
       return;

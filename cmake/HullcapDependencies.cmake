@@ -24,6 +24,10 @@ pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)  # the skeleton as OSC (studio_app/stream/osc_skeleton_sender.h)
 find_package(ZLIB REQUIRED)  # silhouettes' PNGs (common/grey_png_encode.h)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # fast PNG decoding (common/png_fast_decode.h)
+# PNG and JPEG encoding and decoding (common/image_codec.h): the product links no opencv_imgcodecs
+# (its dependencies double the start-up time); the tests use imgcodecs as the reference.
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)

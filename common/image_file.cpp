@@ -1,14 +1,15 @@
 #include "common/image_file.h"
 
+#include "common/image_codec.h"
 #include "common/png_fast_decode.h"
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <new>
 #include <vector>
 
 namespace hullcap {
@@ -17,7 +18,7 @@ namespace {
 
 std::string Size(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
-// The file's bytes; false when it cannot be read whole (OpenCV then reads it and says why).
+// The file's bytes; false when it cannot be read whole.
 bool ReadBytes(const std::string& path, std::vector<std::uint8_t>* bytes) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return false;
@@ -96,18 +97,29 @@ ImageRead ReadImageFile(const std::string& path, int flags, int expected_width, 
     return r;
   }
   std::vector<std::uint8_t> bytes;
-  // PNGs as hullcap writes them take the fast path (common/png_fast_decode.h); the rest OpenCV.
-  const bool fast = known && ReadBytes(path, &bytes) && DecodePngFast(bytes.data(), bytes.size(), flags, &r.image);
+  if (!ReadBytes(path, &bytes)) {
+    r.status = ImageReadStatus::kUnreadable;
+    r.why = "unreadable image (the file cannot be read, or is empty)";
+    return r;
+  }
+  // PNGs as hullcap writes them take the fast path (common/png_fast_decode.h); the rest libpng or
+  // libjpeg (common/image_codec.h).
+  const bool fast = known && DecodePngFast(bytes.data(), bytes.size(), flags, &r.image);
+  std::string why;
   try {
-    if (!fast) r.image = cv::imread(path, flags);
+    if (!fast) r.image = DecodeImage(bytes, flags, &why);
   } catch (const cv::Exception& e) {
     r.status = ImageReadStatus::kUnreadable;
     r.why = std::string("unreadable image (") + e.err + ")";
     return r;
+  } catch (const std::bad_alloc&) {
+    r.status = ImageReadStatus::kUnreadable;
+    r.why = "unreadable image (no memory to decode it)";
+    return r;
   }
   if (r.image.empty()) {
     r.status = ImageReadStatus::kUnreadable;
-    r.why = "unreadable or truncated image";
+    r.why = "unreadable or truncated image" + (why.empty() ? std::string() : " (" + why + ")");
     return r;
   }
   if (expected_width > 0 && expected_height > 0 && (r.image.cols != expected_width || r.image.rows != expected_height)) {

@@ -23,8 +23,9 @@ struct ImageRead {
 // too short to say, or cannot be opened.
 bool ImageHeaderSize(const std::string& path, int* width, int* height);
 
-// flags: as cv::imread (cv::IMREAD_COLOR, cv::IMREAD_UNCHANGED, ...). expected_width/height: the
-// size the image must have (0 = any, then only what OpenCV itself allows is decoded).
+// flags: an ImageDecodeMode (common/image_codec.h; cv::IMREAD_COLOR, _GRAYSCALE and _UNCHANGED have
+// the same values). expected_width/height: the size the image must have (0 = any, then only what
+// the decoder allows: 2^20 on a side, 2^30 pixels). PNG and JPEG files only.
 ImageRead ReadImageFile(const std::string& path, int flags, int expected_width, int expected_height);
 
 }  // namespace hullcap

@@ -1,7 +1,8 @@
 #include "common/png_fast_decode.h"
 
+#include "common/image_codec.h"
+
 #include <libdeflate.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
 #include <cstring>
@@ -158,9 +159,9 @@ bool DecodePngFast(const std::uint8_t* data, std::size_t size, int flags, cv::Ma
   }
   const int channels = colour == 2 ? 3 : 1;
   int out_channels = 0;
-  if (flags == cv::IMREAD_COLOR) out_channels = 3;
-  else if (flags == cv::IMREAD_UNCHANGED) out_channels = channels;
-  else if (flags == cv::IMREAD_GRAYSCALE && channels == 1) out_channels = 1;
+  if (flags == kDecodeColour) out_channels = 3;
+  else if (flags == kDecodeUnchanged) out_channels = channels;
+  else if (flags == kDecodeGrey && channels == 1) out_channels = 1;
   else return false;
 
   const std::size_t stride = std::size_t(width) * std::size_t(channels);

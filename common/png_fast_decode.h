@@ -1,8 +1,8 @@
-// A fast path for decoding the PNG images hullcap itself writes (OpenCV's encoder: 8-bit grey or
+// A fast path for decoding the PNG images hullcap itself writes (the encoder OpenCV's and common/image_codec.h share: 8-bit grey or
 // RGB, not interlaced, only IHDR, IDAT and IEND chunks): libdeflate inflates about twice as fast as
 // zlib inside libpng, and frames are the bulk of what the offline stages read. Any other PNG, and
 // any file with a wrong checksum, a short or long image stream or a bad row filter, is declined, so
-// the caller decodes it with OpenCV as before (damaged files fail there exactly as they used to).
+// the caller decodes it with libpng (common/image_codec.h) as OpenCV did (damaged files fail there exactly as they used to).
 // The pixels are the ones OpenCV decodes: PNG decoding is exact.
 #pragma once
 
@@ -13,8 +13,8 @@
 
 namespace hullcap {
 
-// flags as cv::imread: cv::IMREAD_COLOR (grey or RGB to BGR), cv::IMREAD_UNCHANGED (grey stays one
-// channel, RGB to BGR) or cv::IMREAD_GRAYSCALE (grey files only). Returns false, *image untouched,
+// flags: an ImageDecodeMode (common/image_codec.h): kDecodeColour (grey or RGB to BGR), kDecodeUnchanged
+// (grey stays one channel, RGB to BGR) or kDecodeGrey (grey files only). Returns false, *image untouched,
 // for anything it does not decode.
 bool DecodePngFast(const std::uint8_t* data, std::size_t size, int flags, cv::Mat* image);
 

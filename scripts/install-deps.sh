@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake git pkg-config ninja-build ccache lld
   libeigen3-dev libtbb-dev
-  libopencv-dev libopencv-contrib-dev libdeflate-dev
+  libopencv-dev libopencv-contrib-dev libdeflate-dev libpng-dev libjpeg62-turbo-dev
   libpcl-dev libflann-dev libnanoflann-dev
   libopenmesh-dev libvtk9-dev
   libaravis-dev aravis-tools liblo-dev

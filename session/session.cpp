@@ -2,13 +2,13 @@
 
 #include "common/atomic_file.h"
 #include "common/contained_path.h"
+#include "common/image_codec.h"
 #include "common/image_file.h"
 #include "common/input_error.h"
 #include "rigs/rig_io.h"
 #include "session/session_layout.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -181,7 +181,7 @@ cv::Mat Session::ReadImage(const std::string& path, int camera, const std::strin
     return cv::Mat();
   };
   // The header's size is checked before decoding: a damaged file cannot claim gigabytes.
-  ImageRead r = ReadImageFile(path, cv::IMREAD_COLOR, cam.width, cam.height);
+  ImageRead r = ReadImageFile(path, kDecodeColour, cam.width, cam.height);
   if (!r.ok()) return fail(r.why);
   if (error) error->clear();
   return r.image;
@@ -248,15 +248,14 @@ SessionWriter::SessionWriter(const std::string& dir, const SessionInfo& info, co
 }
 
 void SessionWriter::WriteImage(const std::string& path, const cv::Mat& bgr) {
-  std::vector<int> params;
-  if (info_.image_format == "png") {
-    params = {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression};
-  } else {
-    params = {cv::IMWRITE_JPEG_QUALITY, options_.jpeg_quality};
+  // Out-of-range settings are clamped, as OpenCV's encoders did.
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = info_.image_format == "png" ? EncodePng(bgr, std::min(std::max(options_.png_compression, 0), 9))
+                                        : EncodeJpeg(bgr, options_.jpeg_quality);
+  } catch (const InputError& e) {
+    throw InputError("cannot encode image for '" + path + "': " + e.what());
   }
-  std::vector<uchar> bytes;
-  if (!cv::imencode("." + info_.image_format, bgr, bytes, params))
-    throw InputError("cannot encode image for '" + path + "'");
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
   if (ec) throw InputError("cannot create folder for '" + path + "': " + ec.message());

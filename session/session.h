@@ -2,7 +2,7 @@
 // frames/<camera>/<index>.png, clean_plate/<camera>/<k>.png. Every stage reads and writes it.
 //
 // In memory, images are cv::Mat CV_8UC3 in OpenCV's BGR channel order; on disk they are 8-bit RGB
-// PNG (or JPEG). cv::imread/imwrite convert at the boundary.
+// PNG (or JPEG). common/image_codec.h converts at the boundary.
 #pragma once
 
 #include "rigs/rig.h"

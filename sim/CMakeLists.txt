@@ -3,7 +3,7 @@ file(GLOB HULLCAP_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 hullcap_add_module(NAME sim
   SOURCES ${HULLCAP_SIM_SOURCES}
   PUBLIC_DEPS hullcap_session Eigen3::Eigen opencv_core
-  PRIVATE_DEPS TBB::tbb opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS TBB::tbb opencv_imgproc nlohmann_json::nlohmann_json)
 # A ThreadSanitizer build (scripts/sanitize.sh thread) compiles the simulator plain and optimised:
 # the tests use it only to make a take before their threads start, and its own parallel loops are
 # oneTBB bodies, which that build cannot check (tests/tsan.supp). Instrumented at -O1 it made the

@@ -3,6 +3,7 @@
 #include "common/free_space.h"
 #include "common/input_error.h"
 #include "common/atomic_file.h"
+#include "common/image_codec.h"
 #include "session/occupancy_io.h"
 #include "session/session.h"
 #include "rigs/voxel_grid.h"
@@ -13,7 +14,6 @@
 #include "sim/occupancy.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <tbb/parallel_for.h>
 
 #include <chrono>
@@ -47,9 +47,7 @@ std::uint64_t CleanPlateSeed(std::uint64_t seed, int k) {
 }
 
 void WritePng(const std::string& path, const cv::Mat& image) {
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-    throw InputError("cannot encode the image for '" + path + "'");
+  const std::vector<std::uint8_t> bytes = EncodePng(image, 1);
   WriteFileAtomically(path, bytes.data(), bytes.size());
 }
 

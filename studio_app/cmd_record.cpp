@@ -20,6 +20,7 @@
 #include "capture/recording_reader.h"
 #include "capture/session_playback.h"
 #include "common/atomic_file.h"
+#include "common/image_codec.h"
 #include "common/input_error.h"
 #include "rigs/ring_rig.h"
 #include "rigs/rig_io.h"
@@ -30,7 +31,6 @@
 #include "studio_app/app_progress.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -169,8 +169,7 @@ void KeyLive(LiveKeyer& k, const capture::LiveFrameset& f) {
                     {"foreground_fraction", r[c].foreground_fraction},
                     {"flags", keying::FlagNames(r[c].flags)}});
     if (r[c].mask.empty()) continue;
-    std::vector<uchar> png;
-    cv::imencode(".png", r[c].mask, png, {cv::IMWRITE_PNG_COMPRESSION, 1});
+    const std::vector<std::uint8_t> png = EncodePng(r[c].mask, 1);
     WriteFileAtomically((fs::path(k.dir) / (f.cameras[c] + ".png")).string(), png.data(), png.size());
   }
   live["cameras"] = cams;

@@ -5,13 +5,13 @@
 #include "common/atomic_file.h"
 #include "common/free_space.h"
 #include "common/grey_png_encode.h"
+#include "common/image_codec.h"
 #include "common/image_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
 #include "session/session_layout.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
@@ -240,7 +240,7 @@ FrameImage ReadCameraImage(const Session& session, int camera, int frame) {
                  std::to_string(cam.height);
     return in;
   }
-  const ImageRead ir = ReadImageFile(path, cv::IMREAD_COLOR, 0, 0);
+  const ImageRead ir = ReadImageFile(path, kDecodeColour, 0, 0);
   in.image = ir.image;
   if (!ir.ok()) in.problem = "camera " + name + ", frame " + std::to_string(frame) + ": " + ir.why + " " + path;
   return in;
@@ -284,15 +284,14 @@ void WriteCameraOutputs(const SessionLayout& layout, const KeySessionPlan& plan,
   }
   if (plan.IsPreviewFrame(frame)) {
     const cv::Mat p = MakeKeyPreview(image, mask, flags, model.camera() + " frame " + std::to_string(frame));
-    std::vector<std::uint8_t> buf;
-    cv::imencode(".jpg", p, buf, {cv::IMWRITE_JPEG_QUALITY, 85});
+    const std::vector<std::uint8_t> buf = EncodeJpeg(p, 85);
     const std::string preview_path = layout.PreviewPath(model.camera(), frame);
     WriteFileAtomically(preview_path, buf.data(), buf.size());
     files->push_back(preview_path);
     out->preview_written = true;
   }
   if (plan.evaluate && (flags & kUnusableFlags) == 0) {  // flagged frames are bad input, not keying accuracy
-    const cv::Mat truth = cv::imread(layout.TruthSilhouettePath(model.camera(), frame), cv::IMREAD_GRAYSCALE);
+    const cv::Mat truth = ReadImageFile(layout.TruthSilhouettePath(model.camera(), frame), kDecodeGrey, 0, 0).image;
     if (!truth.empty() && truth.size() == mask.size()) {
       out->comparison = CompareMasks(mask, truth);
       out->evaluated = true;

@@ -5,5 +5,5 @@ file(GLOB HULLCAP_CALIBRATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_D
 hullcap_add_module(NAME calibration
   SOURCES ${HULLCAP_CALIBRATION_SOURCES}
   PUBLIC_DEPS hullcap_session Eigen3::Eigen opencv_core
-  PRIVATE_DEPS TBB::tbb opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs Ceres::ceres
+  PRIVATE_DEPS TBB::tbb opencv_aruco opencv_calib3d opencv_imgproc Ceres::ceres
                nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)

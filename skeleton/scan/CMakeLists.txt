@@ -4,4 +4,4 @@ file(GLOB HULLCAP_SCAN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
 hullcap_add_module(NAME scan
   SOURCES ${HULLCAP_SCAN_SOURCES}
   PUBLIC_DEPS hullcap_skeleton hullcap_session Eigen3::Eigen
-  PRIVATE_DEPS hullcap_carve TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS hullcap_carve TBB::tbb opencv_core opencv_imgproc nlohmann_json::nlohmann_json)

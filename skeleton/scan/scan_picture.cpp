@@ -1,9 +1,9 @@
 #include "skeleton/scan/scan_picture.h"
 
 #include "common/atomic_file.h"
+#include "common/image_codec.h"
 #include "common/input_error.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -100,9 +100,7 @@ cv::Mat DrawScanPicture(const TemplateBuildResult& r, int scale) {
 }
 
 void SaveScanPicture(const TemplateBuildResult& result, const std::string& path, int scale) {
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", DrawScanPicture(result, scale), png))
-    throw InputError("scan picture: could not encode '" + path + "' as PNG.");
+  const std::vector<std::uint8_t> png = EncodePng(DrawScanPicture(result, scale), -1);
   WriteFileAtomically(path, png.data(), png.size());
 }
 

@@ -11,7 +11,7 @@ endif()
 hullcap_add_module(NAME distributed
   SOURCES ${HULLCAP_DISTRIBUTED_SOURCES}
   PUBLIC_DEPS hullcap_session hullcap_keying hullcap_carve hullcap_icp hullcap_skeleton
-  PRIVATE_DEPS TBB::tbb opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE_DEPS TBB::tbb opencv_core nlohmann_json::nlohmann_json Threads::Threads)
 if(HULLCAP_WITH_MPI)
   target_link_libraries(hullcap_distributed PRIVATE MPI::MPI_CXX)
   target_compile_definitions(hullcap_distributed PRIVATE HULLCAP_HAVE_MPI=1)
