@@ -1,13 +1,13 @@
 #include "capture/video_import.h"
 
 #include "capture/keying/keyer_options.h"
+#include "capture/video_file.h"
 #include "common/free_space.h"
 #include "common/input_error.h"
 #include "session/session_layout.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -81,13 +81,10 @@ class VideoReader {
     std::error_code ec;
     if (!fs::exists(file_, ec))
       throw InputError("camera " + camera_ + ": the video '" + file_ + "' does not exist");
-    bool opened = false;
+    cap_ = NewVideoFileReader();  // throws InputError when the video module cannot be loaded
     std::string why;
-    try {
-      opened = cap_.open(file_, cv::CAP_FFMPEG);
-    } catch (const cv::Exception& e) {
-      why = std::string(" (") + e.what() + ")";
-    }
+    const bool opened = cap_->Open(file_, &why);
+    if (!why.empty()) why = " (" + why + ")";
     if (!opened) {
       unreadable_ = "camera " + camera_ + ": the video '" + file_ +
                     "' cannot be opened by FFmpeg (not a video, an unsupported codec, or a damaged file: an MP4 or MOV "
@@ -95,13 +92,13 @@ class VideoReader {
       ended_ = true;
       return;
     }
-    width_ = int(cap_.get(cv::CAP_PROP_FRAME_WIDTH));
-    height_ = int(cap_.get(cv::CAP_PROP_FRAME_HEIGHT));
-    fps_ = cap_.get(cv::CAP_PROP_FPS);
+    width_ = cap_->Width();
+    height_ = cap_->Height();
+    fps_ = cap_->Fps();
     if (!(fps_ > 0 && fps_ < 1000)) fps_ = 0;
-    const double count = cap_.get(cv::CAP_PROP_FRAME_COUNT);
+    const double count = cap_->FrameCount();
     declared_ = count > 0 && count < 1e8 ? int(std::lround(count)) : 0;
-    codec_ = FourCcText(cap_.get(cv::CAP_PROP_FOURCC));
+    codec_ = FourCcText(cap_->FourCc());
   }
 
   enum class Got { kFrame, kMissing, kEnded };
@@ -119,19 +116,13 @@ class VideoReader {
         have_buffer_ = false;
       }
       if (ended_) return Got::kEnded;
-      bool grabbed = false;
-      try {
-        grabbed = cap_.grab();
-      } catch (const cv::Exception&) {
-        grabbed = false;
-      }
-      if (!grabbed) {
+      if (!cap_->Grab()) {
         ended_ = true;
         return Got::kEnded;
       }
       ++decoded_;
       int index = next_;
-      const double ms = cap_.get(cv::CAP_PROP_POS_MSEC);
+      const double ms = cap_->PositionMs();
       if (ms >= 0 && fps_ > 0) {
         // Counted from the first frame's stamp: a stream may start at a non-zero time (edit lists,
         // audio priming), which is no missing frame.
@@ -149,12 +140,7 @@ class VideoReader {
       last_index_ = index;
       if (index < v) continue;  // before the wanted frame: not converted
       cv::Mat raw;
-      bool ok = false;
-      try {
-        ok = cap_.retrieve(raw);
-      } catch (const cv::Exception&) {
-        ok = false;
-      }
+      const bool ok = cap_->Retrieve(&raw);
       buffer_index_ = index;
       have_buffer_ = true;
       buffer_ = ok ? ToSessionBgr(raw) : cv::Mat();
@@ -185,7 +171,7 @@ class VideoReader {
 
  private:
   std::string camera_, file_, unreadable_;
-  cv::VideoCapture cap_;
+  std::unique_ptr<VideoFileReader> cap_;
   int width_ = 0, height_ = 0, declared_ = 0;
   double fps_ = 0;
   std::string codec_;

@@ -30,8 +30,10 @@ set_source_files_properties(app_data_dir.cpp PROPERTIES COMPILE_DEFINITIONS
   "HULLCAP_DATA_FROM_BINDIR=\"${HULLCAP_DATA_FROM_BINDIR}\";HULLCAP_BUILD_TREE=\"${PROJECT_BINARY_DIR}\";HULLCAP_SOURCE_TREE=\"${PROJECT_SOURCE_DIR}\"")
 target_include_directories(hullcap PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hullcap PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
-# Review videos (export-video) are written through OpenCV's FFmpeg backend.
-target_link_libraries(hullcap PRIVATE opencv_videoio opencv_imgproc opencv_imgcodecs)
+# Review videos (export-video) are written, and import-video's read, through the video module loaded
+# at run time (capture/video_file.h): built with the executable, never linked to it.
+target_link_libraries(hullcap PRIVATE opencv_imgproc)
+add_dependencies(hullcap hullcap_video_io)
 # Every module library; a command uses the ones it needs (simulate-calibration: hullcap_sim_boards).
 target_link_libraries(hullcap PRIVATE hullcap_session hullcap_calibration hullcap_sim hullcap_sim_boards hullcap_keying
   hullcap_capture hullcap_carve hullcap_skeleton hullcap_scan hullcap_icp hullcap_functional hullcap_export hullcap_avatar

@@ -1,7 +1,9 @@
 #include "studio_app/app_video_export.h"
 
+#include "capture/video_file.h"
 #include "carve/mesh_io.h"
 #include "common/atomic_file.h"
+#include "common/image_codec.h"
 #include "common/image_file.h"
 #include "common/input_error.h"
 #include "session/session.h"
@@ -9,9 +11,7 @@
 #include "studio_app/app_tracked_session.h"
 #include "studio_app/report/scene_renderer.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -57,7 +57,7 @@ Codec CodecByName(const std::string& name) {
 // Opens a writer at `stem` + the codec's extension: the codec asked for, or (auto) the first of
 // H.264/MP4, MPEG-4/MP4 and MJPEG/AVI that this FFmpeg build can write.
 struct OpenedWriter {
-  std::unique_ptr<cv::VideoWriter> writer;
+  std::unique_ptr<VideoFileWriter> writer;
   std::string path, fourcc, note;
 };
 OpenedWriter OpenWriter(const std::string& stem, const std::string& codec, cv::Size size, double fps) {
@@ -67,16 +67,9 @@ OpenedWriter OpenWriter(const std::string& stem, const std::string& codec, cv::S
   std::string failed;
   for (const std::string& t : tries) {
     const Codec c = CodecByName(t);
-    auto w = std::make_unique<cv::VideoWriter>();
+    std::unique_ptr<VideoFileWriter> w = NewVideoFileWriter();  // InputError without the video module
     const std::string path = stem + c.ext;
-    bool ok = false;
-    try {
-      ok = w->open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(c.fourcc[0], c.fourcc[1], c.fourcc[2], c.fourcc[3]), fps,
-                   size, true);
-    } catch (const cv::Exception&) {
-      ok = false;
-    }
-    if (ok) {
+    if (w->Open(path, c.fourcc, fps, size)) {
       out.writer = std::move(w);
       out.path = path;
       out.fourcc = c.fourcc;
@@ -123,7 +116,7 @@ cv::Mat CameraView(const Session& session, int camera, int frame, cv::Size size,
     if (silhouettes) {
       const fs::path p = SessionLayout(session.dir()).SilhouettePath(cam.name, frame);
       if (fs::exists(p)) {
-        const ImageRead r = ReadImageFile(p.string(), cv::IMREAD_GRAYSCALE, cam.width, cam.height);
+        const ImageRead r = ReadImageFile(p.string(), kDecodeGrey, cam.width, cam.height);
         if (r.ok()) mask = r.image > 127;
       }
     }
@@ -318,7 +311,7 @@ ReviewVideoResult WriteReviewVideos(const std::string& session_dir, const Review
                                                      : -90.0 + options.turntable_deg_per_frame * double(i);
       const report::SceneView view{"turntable", az, 12.0, options.turntable_distance, centre};
       report::RenderScenePng(scene, view, size, size, tmp.string());
-      cv::Mat img = cv::imread(tmp.string(), cv::IMREAD_COLOR);
+      cv::Mat img = ReadImageFile(tmp.string(), kDecodeColour, 0, 0).image;
       if (img.empty() || img.cols != size || img.rows != size)
         throw InputError("export-video: the turntable picture of frame " + std::to_string(frame) + " could not be rendered");
       Label(img, "frame " + std::to_string(frame), {8, 22}, kText, 0.6);
@@ -326,12 +319,12 @@ ReviewVideoResult WriteReviewVideos(const std::string& session_dir, const Review
         Label(img, line, {8, 44}, kFlag, 0.45);
         cv::rectangle(img, {0, 0}, {size - 1, size - 1}, kFlag, 3);
       }
-      w.writer->write(img);
+      w.writer->Write(img);
       ++res.frames;
       if (options.progress) options.progress(int(i) + 1, int(frames.size()));
     }
     fs::remove(tmp, ec);
-    w.writer->release();
+    w.writer->Close();
     res.files.push_back(w.path);
     res.width = res.height = size;
   } else {
@@ -386,15 +379,15 @@ ReviewVideoResult WriteReviewVideos(const std::string& session_dir, const Review
       if (grid) {
         std::vector<std::string> flags;
         for (const auto& f : view_flags) flags.insert(flags.end(), f.begin(), f.end());
-        writers[0].writer->write(compose(0, views.size(), flags));
+        writers[0].writer->Write(compose(0, views.size(), flags));
       } else {
-        for (std::size_t i = 0; i < views.size(); ++i) writers[i].writer->write(compose(i, i + 1, view_flags[i]));
+        for (std::size_t i = 0; i < views.size(); ++i) writers[i].writer->Write(compose(i, i + 1, view_flags[i]));
       }
       ++res.frames;
       if (options.progress) options.progress(frame - first + 1, end - first);
     }
     for (OpenedWriter& w : writers) {
-      w.writer->release();
+      w.writer->Close();
       res.files.push_back(w.path);
     }
     res.width = frame_size.width;

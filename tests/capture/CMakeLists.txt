@@ -40,6 +40,8 @@ hullcap_add_test(capture_sim_test
 target_compile_definitions(capture_sim_test PRIVATE HULLCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Video files into sessions through OpenCV's FFmpeg backend (videos written by the test itself).
+# The reader is the video module (capture/video_file.h), loaded from this build tree.
 hullcap_add_test(capture_video_test
-  SOURCES video_import_test.cpp
+  SOURCES video_import_test.cpp video_module_test.cpp
   DEPS ${HULLCAP_CAPTURE_TEST_DEPS} hullcap_sim opencv_videoio nlohmann_json::nlohmann_json TIMEOUT 120 LABELS capture)
+add_dependencies(capture_video_test hullcap_video_io)

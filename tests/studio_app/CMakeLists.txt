@@ -14,7 +14,7 @@ add_dependencies(interrupted_commands_test hullcap)
 hullcap_add_test(video_pipeline_test SOURCES video_pipeline_test.cpp command_run.cpp
   DEPS hullcap_icp hullcap_sim hullcap_session opencv_videoio opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json TIMEOUT 180)
 target_compile_definitions(video_pipeline_test PRIVATE HULLCAP_EXE="$<TARGET_FILE:hullcap>")
-add_dependencies(video_pipeline_test hullcap)
+add_dependencies(video_pipeline_test hullcap hullcap_video_io)
 # C3D, TRC, MOT and the motion filter, read back by readers written from the formats' descriptions.
 hullcap_add_test(biomech_export_test SOURCES biomech_export_test.cpp DEPS hullcap_export)
 # hullcap export's biomechanics formats and --filter as an operator runs them.
