@@ -1,7 +1,8 @@
 # Install rules (GNUInstallDirs) and the Debian package (CPack), docs/user-guide.md "Install".
 #
 #   cmake --install build --prefix P      P/bin/hullcap, P/share/hullcap/rigs/*.json,
-#                                         P/share/hullcap/python/ (the reader), P/share/doc/hullcap/
+#                                         P/share/hullcap/python/ (the reader), P/share/doc/hullcap/,
+#                                         P/lib/hullcap/hullcap_video_io.so (video files: capture/video_file.h)
 #   cd build && cpack -G DEB              packages/hullcap_<version>_<arch>.deb
 # (README.md, "Install").
 #
