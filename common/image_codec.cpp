@@ -171,6 +171,7 @@ cv::Mat DecodePng(const std::uint8_t* data, std::size_t size, int mode, std::str
   int type = 0;
   std::uint32_t w = 0, h = 0;
   bool ok = info != nullptr;
+  if (!ok) *why = "out of memory";
   if (ok) {
     png_set_read_fn(png, &io, PngRead);
     ok = ReadPngHeader(png, info, mode, &type, &w, &h);
@@ -178,8 +179,13 @@ cv::Mat DecodePng(const std::uint8_t* data, std::size_t size, int mode, std::str
   }
   if (ok && !SizeAllowed(w, h, why)) ok = false;
   if (ok) {
-    img.create(int(h), int(w), type);
-    rows.resize(h);
+    try {
+      img.create(int(h), int(w), type);
+      rows.resize(h);
+    } catch (...) {  // no memory: libpng's structures are freed before the error goes on
+      png_destroy_read_struct(&png, info ? &info : nullptr, nullptr);
+      throw;
+    }
     for (std::uint32_t y = 0; y < h; ++y) rows[y] = img.ptr<png_byte>(int(y));
     ok = ReadPngRows(png, info, rows.data());
     if (!ok) *why = io.message;
@@ -279,7 +285,12 @@ cv::Mat DecodeJpeg(const std::uint8_t* data, std::size_t size, int mode, std::st
   if (!ok) *why = err.message;
   if (ok && !SizeAllowed(cinfo.image_width, cinfo.image_height, why)) ok = false;
   if (ok) {
-    img.create(int(cinfo.image_height), int(cinfo.image_width), type);
+    try {
+      img.create(int(cinfo.image_height), int(cinfo.image_width), type);
+    } catch (...) {  // no memory: libjpeg's structures are freed before the error goes on
+      jpeg_destroy_decompress(&cinfo);
+      throw;
+    }
     ok = ReadJpegRows(&cinfo, &err, &img);
     if (!ok) *why = err.message;
   }

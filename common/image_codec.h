@@ -34,7 +34,8 @@ std::vector<std::uint8_t> EncodeJpeg(const cv::Mat& image, int quality);
 // Decodes PNG or JPEG bytes (the format follows the first bytes). mode: ImageDecodeMode (or a
 // cv::IMREAD_* value of the three). Returns an empty Mat when the bytes are neither format, are
 // damaged or truncated, or state a size beyond 2^20 on a side or 2^30 pixels (OpenCV's limits);
-// *why (if given) then says which, in a few words.
+// *why (if given) then says which, in a few words. A JPEG's EXIF orientation is not applied (cv::imread
+// applies it; hullcap's JPEGs carry none). Throws std::bad_alloc when there is no memory for the image.
 cv::Mat DecodeImage(const std::uint8_t* data, std::size_t size, int mode, std::string* why = nullptr);
 inline cv::Mat DecodeImage(const std::vector<std::uint8_t>& bytes, int mode, std::string* why = nullptr) {
   return DecodeImage(bytes.data(), bytes.size(), mode, why);
