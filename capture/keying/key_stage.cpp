@@ -34,7 +34,7 @@ std::string PlanDigest(const Session& session, const KeySessionPlan& plan) {
 
 KeyStage::KeyStage(std::shared_ptr<const Session> session, const KeySessionOptions& options,
                    const CameraModelProvider& models, std::function<void(const std::string&)> warning, StageIo io)
-    : session_(std::move(session)), warning_(std::move(warning)), io_(io) {
+    : session_(std::move(session)), io_(io), warning_(std::move(warning)) {
   plan_ = std::make_shared<const KeySessionPlan>(PlanKeySession(*session_, options, models, io == StageIo::kFiles));
   frames_ = plan_->Frames();
   plan_digest_ = PlanDigest(*session_, *plan_);

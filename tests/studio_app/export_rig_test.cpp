@@ -162,9 +162,10 @@ TEST(RestPose, TPoseArmsAreHorizontalBonesKeepTheirLengthsAndTheMotionIsUnchange
           EXPECT_GT(below_deg, 20) << name << ": the scan's A-pose has the arms well below horizontal";
         }
       }
-    if (pose != RestPose::kScan)
+    if (pose != RestPose::kScan) {
       for (const char* leg : {"LeftUpLeg", "LeftLeg", "RightUpLeg", "RightLeg"})
         EXPECT_LT(r.clip.RestBoneVector(r.clip.Find(leg)).normalized().dot(up), -0.9999) << leg;
+    }
     EXPECT_EQ(r.max_turn_deg > 1, pose != RestPose::kScan);
   }
   EXPECT_THROW(ParseRestPose("bind"), InputError);
@@ -186,7 +187,9 @@ TEST(SkinWeights, SumToOneUseAtMostFourJointsAndHoldTheMiddleOfAForearm) {
     for (int k = 0; k < kMaxInfluences; ++k) {
       sum += m.weights[i][k];
       used += m.weights[i][k] > 0;
-      if (k > 0) EXPECT_LE(m.weights[i][k], m.weights[i][k - 1]) << "vertex " << i;
+      if (k > 0) {
+        EXPECT_LE(m.weights[i][k], m.weights[i][k - 1]) << "vertex " << i;
+      }
     }
     EXPECT_NEAR(sum, 1.0f, 1e-6f) << "vertex " << i;
     EXPECT_LE(used, kMaxInfluences);
