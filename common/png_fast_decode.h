@@ -1,9 +1,9 @@
-// A fast path for decoding the PNG images hullcap itself writes (the encoder OpenCV's and common/image_codec.h share: 8-bit grey or
-// RGB, not interlaced, only IHDR, IDAT and IEND chunks): libdeflate inflates about twice as fast as
-// zlib inside libpng, and frames are the bulk of what the offline stages read. Any other PNG, and
-// any file with a wrong checksum, a short or long image stream or a bad row filter, is declined, so
-// the caller decodes it with libpng (common/image_codec.h) as OpenCV did (damaged files fail there exactly as they used to).
-// The pixels are the ones OpenCV decodes: PNG decoding is exact.
+// A fast path for decoding the PNG images hullcap itself writes (common/image_codec.h, the bytes
+// OpenCV's encoder wrote: 8-bit grey or RGB, not interlaced, only IHDR, IDAT and IEND chunks):
+// libdeflate inflates about twice as fast as zlib inside libpng, and frames are the bulk of what the
+// offline stages read. Any other PNG, and any file with a wrong checksum, a short or long image
+// stream or a bad row filter, is declined, so the caller decodes it with libpng (damaged files fail
+// there). The pixels are libpng's: PNG decoding is exact.
 #pragma once
 
 #include <opencv2/core/mat.hpp>
