@@ -154,7 +154,10 @@ void LivePipeline::TrackLoop() {
     try {
       w->out.pose = track_->Track(w->surface, options_.from_previous && have_last ? &last_ok : nullptr, &workspace);
     } catch (const std::exception& e) {
-      w->out.pose = track_->Track(HullSurfaceFrame{w->out.frame, {}, {}, "", std::string("tracking failed: ") + e.what()});
+      HullSurfaceFrame failed;
+      failed.frame = w->out.frame;
+      failed.problem = std::string("tracking failed: ") + e.what();
+      w->out.pose = track_->Track(failed);
       w->out.problem = w->out.pose.fit.reason;
     }
     const auto t1 = LiveClock::now();
