@@ -120,7 +120,9 @@ TEST_F(HierarchicalIcpTest, TrackingTriesTheStartPoseFirst) {
       return std::acos(std::min(1.0, BoneDirectionWorld(f.world_from_joint, i).dot(BoneDirectionWorld(wt, i)))) * kRadToDeg;
     };
     for (int i = 0; i < m.JointCount(); ++i) {
-      if (off(all, i) < 5.0) EXPECT_LT(off(quick, i), off(all, i) + 0.5) << "pose " << t << " " << m.name(i);
+      if (off(all, i) < 5.0) {
+        EXPECT_LT(off(quick, i), off(all, i) + 0.5) << "pose " << t << " " << m.name(i);
+      }
       EXPECT_LT((quick.world_from_joint[i].translation() - all.world_from_joint[i].translation()).norm(), 0.005)
           << "pose " << t << " " << m.name(i);
     }
