@@ -1,6 +1,7 @@
 #include "capture/video_file.h"
 
 #include "common/input_error.h"
+#include "common/path_within.h"
 
 #include <dlfcn.h>
 
@@ -27,21 +28,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Whether `path` lies inside `tree` (canonical paths compared component by component).
-bool Inside(const fs::path& path, const fs::path& tree) {
-  std::error_code ec;
-  const fs::path p = fs::weakly_canonical(path, ec);
-  if (ec) return false;
-  const fs::path t = fs::weakly_canonical(tree, ec);
-  if (ec || t.empty()) return false;
-  auto pi = p.begin();
-  for (auto ti = t.begin(); ti != t.end(); ++ti, ++pi) {
-    if (ti->empty()) continue;  // a trailing separator
-    if (pi == p.end() || *pi != *ti) return false;
-  }
-  return true;
-}
-
 struct Candidate {
   std::string path;
   bool from_environment = false;
@@ -57,7 +43,7 @@ std::vector<Candidate> Candidates() {
   // The build tree's module only for a program of that build tree: an installed or copied hullcap
   // must never depend on a build that happens to be on the machine.
   const std::string build = HULLCAP_VIDEO_MODULE_BUILD;
-  if (!build.empty() && Inside(exe, HULLCAP_BUILD_TREE)) out.push_back({build});
+  if (!build.empty() && PathWithin(exe, HULLCAP_BUILD_TREE)) out.push_back({build});
   return out;
 }
 

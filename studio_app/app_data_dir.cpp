@@ -1,6 +1,7 @@
 #include "studio_app/app_data_dir.h"
 
 #include "common/input_error.h"
+#include "common/path_within.h"
 #include "rigs/rig_io.h"
 #include "rigs/ring_rig.h"
 
@@ -31,21 +32,6 @@ bool HasRigs(const fs::path& dir) {
   return fs::is_directory(dir / "rigs", ec);
 }
 
-// Whether `path` lies inside `tree` (both made canonical; false when either does not exist).
-bool Inside(const fs::path& path, const fs::path& tree) {
-  std::error_code ec;
-  const fs::path p = fs::weakly_canonical(path, ec);
-  if (ec) return false;
-  const fs::path t = fs::weakly_canonical(tree, ec);
-  if (ec || t.empty()) return false;
-  auto pi = p.begin();
-  for (auto ti = t.begin(); ti != t.end(); ++ti, ++pi) {
-    if (ti->empty()) continue;  // a trailing separator
-    if (pi == p.end() || *pi != *ti) return false;
-  }
-  return true;
-}
-
 DataDir Lookup() {
   DataDir d;
   if (const char* env = std::getenv("HULLCAP_DATA_DIR"); env && *env) {
@@ -71,7 +57,7 @@ DataDir Lookup() {
     // The source tree only for the executable in its own build tree: an installed or copied hullcap
     // must never depend on a source checkout that happens to be on the machine.
     const fs::path source = HULLCAP_SOURCE_TREE;
-    if (!source.empty() && Inside(exe, HULLCAP_BUILD_TREE)) {
+    if (!source.empty() && PathWithin(exe, HULLCAP_BUILD_TREE)) {
       d.tried.push_back(source.string());
       if (HasRigs(source)) {
         d.path = source.string();
