@@ -218,8 +218,10 @@ bool RecoverPoorLimbs(const FrameContext& ctx, const std::vector<int>& trunk, Fr
 // Recovery by the root: every root hypothesis not yet solved gets the whole hierarchy and
 // refinement; the best match is kept.
 void SearchOtherRoots(const FrameContext& ctx, const RootRanker& ranker, FrameSearch* search) {
+  int solved = 0;
   for (int i = 0; i < int(search->distinct.size()); ++i) {
     if (search->used[i]) continue;
+    if (ctx.options.recovery.other_solved >= 0 && solved++ >= ctx.options.recovery.other_solved) break;
     FrameFit f;
     SolveHypothesis(ctx, ranker, i, true, search, &f);
     if (Score(f) > Score(search->best)) {
@@ -282,6 +284,7 @@ std::string RecoveryOptions::Check() const {
   for (double p : wide_pitches_degrees)
     if (!(p >= -180 && p <= 180)) return "every 'wide_pitches_degrees' entry must be in [-180, 180].";
   if (wide_solved < 0) return "'wide_solved' must be >= 0.";
+  if (other_solved < -1) return "'other_solved' must be -1 (all) or >= 0.";
   return "";
 }
 

@@ -73,6 +73,11 @@ struct RecoveryOptions {
   std::vector<double> wide_backs = {0.0, 0.12};         // each in [0, 1]
   std::vector<double> wide_pitches_degrees = {35, 70};  // each in [-180, 180]
   int wide_solved = 3;  // the best ranked of those get the whole hierarchy and refinement, >= 0
+  // Before them, the root hypotheses not yet solved get the whole hierarchy, best ranked first: at
+  // most this many (-1: all of them, >= -1). 4 kept every figure of the tune part at a third less
+  // time on its slowest clips, but on the held-out part it lost 10 ok frames of 18 sessions for 4
+  // to 26 % less time (docs/icp.md), so all are solved unless time matters more.
+  int other_solved = -1;
   std::string Check() const;  // empty when valid, else a sentence naming the field
 };
 

@@ -40,6 +40,7 @@ TEST(FrameFitOptions, CheckNamesEveryBadField) {
       {"wide_backs", [](FrameFitOptions* o) { o->recovery.wide_backs = {1.5}; }},
       {"wide_pitches_degrees", [](FrameFitOptions* o) { o->recovery.wide_pitches_degrees = {35, 200}; }},
       {"wide_solved", [](FrameFitOptions* o) { o->recovery.wide_solved = -1; }},
+      {"other_solved", [](FrameFitOptions* o) { o->recovery.other_solved = -2; }},
       {"min_pairs", [](FrameFitOptions* o) { o->refine.min_pairs = 0; }},
   };
   for (const BadValue& b : bad) {
@@ -71,6 +72,9 @@ TEST(FrameFitOptions, RangeEdgesAreValid) {
   o.recovery.wide_drops = {};
   o.recovery.wide_pitches_degrees = {-180, 180};
   o.recovery.wide_solved = 0;
+  o.recovery.other_solved = -1;
+  EXPECT_EQ(o.Check(), "");
+  o.recovery.other_solved = 0;
   EXPECT_EQ(o.Check(), "");
 }
 

@@ -389,6 +389,14 @@ TEST_F(HierarchicalIcpTest, RecoveryRefitsThePoorLimbNotTheRoot) {
   EXPECT_TRUE(limb.recovered);
   EXPECT_EQ(limb.hypotheses, stuck.hypotheses);
   EXPECT_GT(root.hypotheses, stuck.hypotheses);
+  // The root search solves at most recovery.other_solved of the other hypotheses (and then the wide
+  // starts' best wide_solved): none of either, and no hierarchy is added to the stuck fit's.
+  FrameFitOptions capped = root_search;
+  capped.recovery.other_solved = 0;
+  capped.recovery.wide_solved = 0;
+  EXPECT_EQ(FitFrame(*model_, data.positions, data.normals, capped).hypotheses, stuck.hypotheses);
+  capped.recovery.other_solved = 1;
+  EXPECT_LE(FitFrame(*model_, data.positions, data.normals, capped).hypotheses, stuck.hypotheses + 1);
   for (const char* name : {"LeftArm", "LeftForeArm", "LeftHand", "RightArm", "Chest"})
     EXPECT_LT(off_deg(limb, name), 3.0) << name;
   std::printf("raised arm: no recovery %.1f deg (%s); limb recovery %.2f deg (%s); root search %.1f deg (%s)\n",
