@@ -187,5 +187,25 @@ TEST(TrackStage, APoorFrameAtTheVolumesSideSaysThePerformerWasPartlyOutside) {
   fs::remove_all(dir);
 }
 
+// The options file records every fit setting a frame's answer depends on, so a frame tracked with
+// other settings is not taken as done: the recovery's among them.
+TEST(TrackOptionsJson, RecordsTheRecoverySettings) {
+  const TrackOptions base;
+  const nlohmann::json j = nlohmann::json::parse(TrackOptionsToJson(base));
+  ASSERT_TRUE(j["fit"].contains("recovery")) << j.dump();
+  EXPECT_EQ(j["fit"]["recovery"]["other_solved"], base.fit.recovery.other_solved);
+  EXPECT_EQ(j["fit"]["recovery"]["wide_solved"], base.fit.recovery.wide_solved);
+  EXPECT_EQ(j["fit"]["recovery"]["wide_drops"].size(), base.fit.recovery.wide_drops.size());
+  const auto changed = [&](void (*set)(TrackOptions*)) {
+    TrackOptions o;
+    set(&o);
+    return TrackOptionsToJson(o) != TrackOptionsToJson(base);
+  };
+  EXPECT_TRUE(changed([](TrackOptions* o) { o->fit.recovery.other_solved = 4; }));
+  EXPECT_TRUE(changed([](TrackOptions* o) { o->fit.recovery.wide_bases = 1; }));
+  EXPECT_TRUE(changed([](TrackOptions* o) { o->fit.recovery.wide_pitches_degrees = {35}; }));
+  EXPECT_FALSE(changed([](TrackOptions*) {}));
+}
+
 }  // namespace
 }  // namespace hullcap
