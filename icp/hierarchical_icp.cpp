@@ -215,13 +215,16 @@ bool RecoverPoorLimbs(const FrameContext& ctx, const std::vector<int>& trunk, Fr
   return true;
 }
 
-// Recovery by the root: every root hypothesis not yet solved gets the whole hierarchy and
+// Recovery by the root: every root hypothesis not yet solved (best ranked first, at most
+// recovery.other_solved of them) gets the whole hierarchy and
 // refinement; the best match is kept.
 void SearchOtherRoots(const FrameContext& ctx, const RootRanker& ranker, FrameSearch* search) {
+  const int limit = ctx.options.recovery.other_solved;  // -1: no limit
   int solved = 0;
   for (int i = 0; i < int(search->distinct.size()); ++i) {
     if (search->used[i]) continue;
-    if (ctx.options.recovery.other_solved >= 0 && solved++ >= ctx.options.recovery.other_solved) break;
+    if (solved == limit) break;
+    ++solved;
     FrameFit f;
     SolveHypothesis(ctx, ranker, i, true, search, &f);
     if (Score(f) > Score(search->best)) {

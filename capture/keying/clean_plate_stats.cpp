@@ -23,6 +23,16 @@ std::string PlateProblem(const std::string& camera, int k, const cv::Mat& bgr, i
     return what + "beyond the " + std::to_string(kMaxCleanPlateFrames) + " frames the statistics hold; skipped";
   return "";
 }
+
+// One row's mean and population sigma from its exact integer sums over n plates.
+void RowMeanAndSigma(const std::uint32_t* s, const std::uint32_t* q, std::size_t count, double n, float* m, float* sd) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const double mean = double(s[i]) / n;
+    const double var = std::max(0.0, double(q[i]) / n - mean * mean);
+    m[i] = float(mean);
+    sd[i] = float(std::sqrt(var));
+  }
+}
 }  // namespace
 
 CleanPlateAccumulator::CleanPlateAccumulator(std::string camera, int width, int height)
@@ -58,16 +68,9 @@ CleanPlateStats CleanPlateAccumulator::Finish() const {
   out.stddev.create(height_, width_, CV_32FC3);
   const double n = frames_;
   tbb::parallel_for(0, height_, [&](int y) {
-    float* m = out.mean.ptr<float>(y);
-    float* sd = out.stddev.ptr<float>(y);
-    const std::uint32_t* s = sum_.data() + std::size_t(y) * width_ * 3;
-    const std::uint32_t* q = sum_sq_.data() + std::size_t(y) * width_ * 3;
-    for (int i = 0; i < width_ * 3; ++i) {
-      const double mean = double(s[i]) / n;
-      const double var = std::max(0.0, double(q[i]) / n - mean * mean);
-      m[i] = float(mean);
-      sd[i] = float(std::sqrt(var));
-    }
+    const std::size_t row = std::size_t(width_) * 3;
+    RowMeanAndSigma(sum_.data() + std::size_t(y) * row, sum_sq_.data() + std::size_t(y) * row, row, n,
+                    out.mean.ptr<float>(y), out.stddev.ptr<float>(y));
   });
   return out;
 }
@@ -118,8 +121,8 @@ CleanPlateStats ComputeCleanPlateStats(const std::string& camera, int width, int
   out.mean.create(height, width, CV_32FC3);
   out.stddev.create(height, width, CV_32FC3);
   // Row by row, every plate into a row's sums that stay in the cache, then that row's mean and
-  // sigma: the same integer sums and the same arithmetic as the accumulator's, without its two
-  // image-sized arrays going through memory once per plate.
+  // sigma: the accumulator's integer sums and its RowMeanAndSigma, without its two image-sized
+  // arrays going through memory once per plate.
   const double n = double(used.size());
   const std::size_t row = std::size_t(width) * 3;
   tbb::parallel_for(tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
@@ -135,14 +138,7 @@ CleanPlateStats ComputeCleanPlateStats(const std::string& camera, int width, int
           q[i] += v * v;
         }
       }
-      float* m = out.mean.ptr<float>(y);
-      float* sd = out.stddev.ptr<float>(y);
-      for (std::size_t i = 0; i < row; ++i) {
-        const double mean = double(s[i]) / n;
-        const double var = std::max(0.0, double(q[i]) / n - mean * mean);
-        m[i] = float(mean);
-        sd[i] = float(std::sqrt(var));
-      }
+      RowMeanAndSigma(s.data(), q.data(), row, n, out.mean.ptr<float>(y), out.stddev.ptr<float>(y));
     }
   });
   return out;
